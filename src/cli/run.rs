@@ -116,12 +116,18 @@ pub fn run(args: &RunArgs) -> u8 {
     let mut results = match results {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("error[kernel::numerical]: {e}");
+            // A plan the kernel cannot run as given is the recipe's problem (exit 1); a
+            // failure during the time loop is numerical (exit 3).
+            let (kind, code) = match e {
+                hotm::kernel::run::KernelError::Numerical { .. } => ("numerical", 3),
+                _ => ("plan", 1),
+            };
+            eprintln!("error[kernel::{kind}]: {e}");
             eprintln!("  help: {}", e.help());
             if let Some(out) = args.out {
                 eprintln!("  outputs written so far in {} stay valid", out.display());
             }
-            return 3;
+            return code;
         }
     };
     results.timings.discretize_s = discretize_s;
@@ -540,15 +546,22 @@ fn write_melt_pool_pictures(
 fn human_summary(s: &Summary) -> String {
     use std::fmt::Write;
     let mut out = String::new();
+    let c = &s.counts;
+    let rejected = if c.rejected_steps == 0 {
+        "0 rejected".to_string()
+    } else {
+        format!(
+            "{} rejected: {} Newton, {} temperature change, {} below 0 K",
+            c.rejected_steps,
+            c.rejected_newton,
+            c.rejected_temperature_change,
+            c.rejected_negative_temperature
+        )
+    };
     let _ = writeln!(
         out,
-        "scene {}: {} steps ({} rejected), {} nodes, {} material points, wall {:.2} s",
-        s.scene,
-        s.counts.steps,
-        s.counts.rejected_steps,
-        s.counts.nodes,
-        s.counts.material_points,
-        s.wall_time_s
+        "scene {}: {} steps ({rejected}), {} nodes, {} material points, wall {:.2} s",
+        s.scene, c.steps, c.nodes, c.material_points, s.wall_time_s
     );
     if let Some(m) = &s.melt_pool {
         let _ = writeln!(
@@ -570,6 +583,9 @@ fn human_summary(s: &Summary) -> String {
         "  energy: absorbed {:.4e} J, stored {:.4e} J, convected {:.3e} J, radiated {:.3e} J, balance error {:.1e}",
         e.absorbed_j, e.stored_j, e.convected_j, e.radiated_j, e.balance_error
     );
+    for w in &s.warnings {
+        let _ = writeln!(out, "  warning: {w}");
+    }
     out
 }
 

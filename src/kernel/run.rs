@@ -139,7 +139,14 @@ pub struct Counts {
     pub material_points: usize,
     pub surface_points: usize,
     pub steps: usize,
+    /// Attempted steps refused and retried shorter; the sum of the three causes below.
     pub rejected_steps: usize,
+    /// Rejections because Newton did not converge (or produced a non-finite value).
+    pub rejected_newton: usize,
+    /// Rejections because a node fell below 0 K.
+    pub rejected_negative_temperature: usize,
+    /// Rejections because a node changed by more than `plan.time.max_temperature_change_k`.
+    pub rejected_temperature_change: usize,
     pub newton_iterations: usize,
     pub cg_iterations: usize,
     /// Stored conduction matrix entries (0 when matrix-free).
@@ -283,6 +290,24 @@ fn validate(plan: &Plan, options: &RunOptions) -> Result<(), KernelError> {
         return Err(invalid(
             "a symmetric plan's box must start at y = 0",
             "set the box's y minimum to 0",
+        ));
+    }
+    // A melt pool smaller than one cell cannot be located by the shape functions: with the
+    // finest spacing above the spot radius the isotherm search reports a zero or cell-sized
+    // pool (finest 100 um under a 25 um spot: "length 0.0 um" where the pool is real,
+    // `recipes/stress/coarse-spacing.amr`). `hotm check` warns (amr::coarse_resolution);
+    // a run that asks for melt-pool outputs is refused, a thermal-only run goes ahead.
+    let pool_outputs = plan.outputs.melt_pool.is_some()
+        || plan.outputs.cooling_rate.is_some()
+        || plan.outputs.solidification;
+    if pool_outputs && plan.resolution.finest_m > plan.laser.radius_m {
+        return Err(invalid(
+            format!(
+                "the finest spacing ({:.1} um) is coarser than the spot radius ({:.1} um): the melt pool, cooling rate and solidification outputs cannot be resolved",
+                plan.resolution.finest_m * 1e6,
+                plan.laser.radius_m * 1e6
+            ),
+            "set `finest` to a fifth of the spot radius or less, or drop the melt-pool outputs for a far-field thermal run",
         ));
     }
     for seg in &plan.scan.segments {
@@ -457,6 +482,7 @@ fn time_loop(
         surface_points: disc.surface.position.len(),
         ..Default::default()
     };
+    let ceiling_k = temperature_ceiling_k(plan);
     let track = measurement_track(plan);
     let isotherm = plan.outputs.melt_pool.as_ref().map(|m| m.isotherm_k);
     let min_spacing = disc
@@ -570,6 +596,11 @@ fn time_loop(
             };
             if let Some(why) = rejection {
                 counts.rejected_steps += 1;
+                match why {
+                    Rejection::NewtonFailed => counts.rejected_newton += 1,
+                    Rejection::NegativeTemperature => counts.rejected_negative_temperature += 1,
+                    Rejection::TemperatureChange { .. } => counts.rejected_temperature_change += 1,
+                }
                 let next = control.cut(dt, why);
                 if next < control.min_step_s {
                     let (what, at) = match outcome {
@@ -633,6 +664,9 @@ fn time_loop(
                     None
                 };
                 probes.update(&temperature, dt_prev, dt);
+            }
+            if let Some(ceiling) = ceiling_k {
+                check_ceiling(plan, disc, &temperature, ceiling, t + dt, counts.steps)?;
             }
             previous_dt = Some(dt);
             control.accepted(
@@ -756,6 +790,58 @@ fn time_loop(
         temperature_k: temperature,
         peak_field_k: peak,
     })
+}
+
+/// How far above its boiling point the body may get before the run stops, as a factor on
+/// the boiling temperature (K/K).
+///
+/// hotm models neither evaporation (the latent heat of vaporisation is not released) nor
+/// recoil pressure; both hold a real surface close to the boiling point. A pure conduction
+/// model keeps heating instead: 1 kW into a 20 um spot on IN625 (`recipes/stress/
+/// high-power.amr`) climbed to 145,000 K over 1,768 steps and reported it as a result. Peaks
+/// somewhat above boiling are common in conduction models of keyhole-free tracks and are only
+/// warned about (`output::summary`); beyond twice the boiling point the answer is no longer a
+/// conduction-mode melt pool, so the run stops and says why.
+pub const BOILING_CEILING_FACTOR: f64 = 2.0;
+
+/// The highest temperature the run accepts, K: `BOILING_CEILING_FACTOR` times the domain
+/// material's boiling point; None when the material gives no boiling point.
+pub fn temperature_ceiling_k(plan: &Plan) -> Option<f64> {
+    let material = plan.materials.get(plan.domain.material)?;
+    material.boiling_k.map(|tb| BOILING_CEILING_FACTOR * tb)
+}
+
+/// Stop with a diagnostic when a node is above `ceiling_k` (see `BOILING_CEILING_FACTOR`).
+fn check_ceiling(
+    plan: &Plan,
+    disc: &Discretization,
+    temperature: &[f64],
+    ceiling_k: f64,
+    time_s: f64,
+    step: usize,
+) -> Result<(), KernelError> {
+    let hottest = temperature
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1));
+    let Some((node, &t_max)) = hottest else {
+        return Ok(());
+    };
+    if !(t_max > ceiling_k) {
+        return Ok(());
+    }
+    let material = &plan.materials[plan.domain.material];
+    let boiling = material.boiling_k.unwrap_or(f64::NAN);
+    Err(numerical(
+        format!(
+            "temperature reached {t_max:.0} K, more than {BOILING_CEILING_FACTOR} times the boiling point ({boiling:.0} K) of material `{}`: hotm models no evaporation or recoil pressure, which hold a real surface near boiling, so this is outside the model (keyhole regime)",
+            material.id
+        ),
+        time_s,
+        step,
+        Some(disc.nodes.position[node]),
+        "lower the power or the absorptivity, enlarge the spot, or scan faster",
+    ))
 }
 
 /// Raise nodal peaks with the newest sample and, for `Quadratic`, with the vertex of the

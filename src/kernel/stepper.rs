@@ -5,8 +5,13 @@
 //! convergence shrinks the next step, easy convergence lets it grow at most 2x, and not at all
 //! right after a rejection; the temperature rule aims at 75 % of the bound); steps land
 //! exactly on segment boundaries and on `plan.time.end_s`. A forced step
-//! (`plan.time.fixed_step_s`) is used as given, except that a step Newton cannot solve is
-//! still cut (and counted as rejected) rather than accepted wrong.
+//! (`plan.time.fixed_step_s`) replaces the travel rule (as `docs/language.md` says of `dt`),
+//! not the safeguards: a forced step that Newton cannot solve, that takes a node below 0 K or
+//! that changes a node by more than `max_temperature_change_k` is cut (and counted as
+//! rejected) rather than accepted wrong; after a cut the steps grow back to the forced one by
+//! the usual rules. (Before, the temperature rule was skipped for forced steps: a 100 us step
+//! on a 20 um, 60 um-spot IN625 track reached a 9100 K peak where 10 us steps give 5700 K,
+//! `recipes/stress/step-1ms.amr`, tests/stress_suite.rs.)
 
 use crate::kernel::flux::gaussian_laser::beam_at;
 use crate::plan::Plan;
@@ -93,7 +98,11 @@ impl StepController {
     pub fn propose(&self, plan: &Plan, t_s: f64) -> (f64, bool) {
         let to_event = self.next_event(t_s) - t_s;
         let dt = if let Some(fixed) = self.fixed_s {
-            fixed
+            match self.last_dt_s {
+                // Recovering from a cut: grow back towards the forced step.
+                Some(last) if last < fixed => fixed.min(last * self.growth),
+                _ => fixed,
+            }
         } else {
             let mut dt = f64::INFINITY;
             if let Some(travel) = self.travel_step(plan, t_s) {
@@ -121,7 +130,7 @@ impl StepController {
 
     /// Whether an attempted step is acceptable.
     pub fn check(&self, change_k: f64, dt_s: f64) -> Result<(), Rejection> {
-        if self.fixed_s.is_none() && change_k > self.max_change_k && dt_s > self.min_step_s {
+        if change_k > self.max_change_k && dt_s > self.min_step_s {
             return Err(Rejection::TemperatureChange { change_k });
         }
         Ok(())

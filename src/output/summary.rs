@@ -39,7 +39,17 @@ pub struct CountsSummary {
     pub material_points: usize,
     pub surface_points: usize,
     pub steps: usize,
+    /// Attempted steps refused and retried shorter (the sum of the three causes below).
     pub rejected_steps: usize,
+    /// Rejected because Newton did not converge.
+    #[serde(default)]
+    pub rejected_newton: usize,
+    /// Rejected because a node fell below 0 K.
+    #[serde(default)]
+    pub rejected_negative_temperature: usize,
+    /// Rejected because a node changed by more than the step's temperature bound (`max_dT`).
+    #[serde(default)]
+    pub rejected_temperature_change: usize,
     pub newton_iterations: usize,
     pub cg_iterations: usize,
 }
@@ -69,6 +79,70 @@ pub struct Summary {
     pub left_out: Vec<LeftOutSummary>,
     /// Wall-time split, s.
     pub timings: crate::kernel::run::Timings,
+    /// Results the run produced but that lie outside what the model covers (for example a
+    /// peak temperature above the boiling point, where evaporation is not modelled).
+    #[serde(default)]
+    pub warnings: Vec<String>,
+}
+
+/// Largest finest spacing, in thermal layers `sqrt(kappa r / v)`, before the summary warns.
+/// Measured on `recipes/stress/fast-scan.amr` (400 W, 5 m/s, 60 um, layer 6.9 um) against
+/// Eagar-Tsai (L, W, D): 10 um (1.45 layers) +1.9, -3.9, -4.3 %; 15 um (2.2 layers) +2.9,
+/// -3.0, -6.8 %; 20 um (2.9 layers) +15.5, -12.3, -9.9 %. The verification recipe (0.4 m/s,
+/// layer 29 um, 20 um) is at 0.7 layers, AM-Bench case C (1.2 m/s, 15 um) at about 1.1.
+pub const THERMAL_LAYER_FACTOR: f64 = 1.5;
+
+/// Thickness of the heated layer under a moving beam, `sqrt(kappa r / v)` m (the diffusion
+/// length over the time the spot takes to pass, r / v), for the fastest laser-on segment,
+/// with the solid's diffusivity at the initial temperature; and that speed, m/s. None without
+/// a moving laser-on segment.
+pub fn thermal_layer_m(plan: &Plan) -> Option<(f64, f64)> {
+    let speed = plan
+        .scan
+        .segments
+        .iter()
+        .filter(|s| s.laser_on && s.end_s > s.start_s)
+        .map(|s| s.length_m() / (s.end_s - s.start_s))
+        .fold(0.0, f64::max);
+    let material = plan.materials.get(plan.domain.material)?;
+    let t0 = plan.domain.initial_temperature_k;
+    let solid = &material.solid;
+    let diffusivity = solid.conductivity_w_per_m_k.at(t0)
+        / (solid.density_kg_per_m3.at(t0) * solid.heat_capacity_j_per_kg_k.at(t0));
+    let layer = (diffusivity * plan.laser.radius_m / speed).sqrt();
+    (speed > 0.0 && layer.is_finite()).then_some((layer, speed))
+}
+
+/// What the results say that the model does not cover.
+fn warnings(plan: &Plan, results: &RunResults) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(material) = plan.materials.get(plan.domain.material) {
+        if let Some(boiling) = material.boiling_k {
+            if results.peak_temperature_k > boiling {
+                out.push(format!(
+                    "peak temperature {:.0} K is above the boiling point ({boiling:.0} K) of `{}`: evaporation and recoil are not modelled, so temperatures above boiling (and a pool shaped by them) are those of pure conduction",
+                    results.peak_temperature_k, material.id
+                ));
+            }
+        }
+    }
+    if let Some((layer_m, speed)) = thermal_layer_m(plan) {
+        if plan.resolution.finest_m > THERMAL_LAYER_FACTOR * layer_m {
+            out.push(format!(
+                "the finest spacing ({:.1} um) is more than {THERMAL_LAYER_FACTOR} times the thermal layer under the beam, sqrt(kappa r / v) = {:.1} um at {speed:.2} m/s: the melt pool is under-resolved (errors of several percent); refine `finest`",
+                plan.resolution.finest_m * 1e6,
+                layer_m * 1e6
+            ));
+        }
+    }
+    if plan.resolution.finest_m > plan.laser.radius_m {
+        out.push(format!(
+            "the finest spacing ({:.1} um) is coarser than the spot radius ({:.1} um): the energy is exact, the peak temperature is not resolved",
+            plan.resolution.finest_m * 1e6,
+            plan.laser.radius_m * 1e6
+        ));
+    }
+    out
 }
 
 /// A finite value, or None (JSON `null`) for a NaN or infinity, so no NaN reaches a summary.
@@ -104,6 +178,9 @@ impl Summary {
                 surface_points: results.counts.surface_points,
                 steps: results.counts.steps,
                 rejected_steps: results.counts.rejected_steps,
+                rejected_newton: results.counts.rejected_newton,
+                rejected_negative_temperature: results.counts.rejected_negative_temperature,
+                rejected_temperature_change: results.counts.rejected_temperature_change,
                 newton_iterations: results.counts.newton_iterations,
                 cg_iterations: results.counts.cg_iterations,
             },
@@ -120,6 +197,7 @@ impl Summary {
                 })
                 .collect(),
             timings: results.timings,
+            warnings: warnings(plan, results),
         }
     }
 
