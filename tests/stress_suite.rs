@@ -481,3 +481,29 @@ fn tait_compression_today_runs_heat_only() {
     }
     eprintln!("tait-compression: finished, heat only (mechanics listed but not run)");
 }
+
+/// The human summary reports the same rejected steps, by cause, as the JSON summary (the
+/// runs are deterministic: one thread, same plan).
+#[test]
+fn human_summary_reports_rejected_steps_by_cause() {
+    let json = finished("thin-wall", &[], NO_COOLING);
+    let out = Command::new(env!("CARGO_BIN_EXE_hotm"))
+        .args(["run", "recipes/stress/thin-wall.amr", "--threads", "1"])
+        .output()
+        .expect("hotm runs");
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let expected = format!(
+        "{} steps ({} rejected: {} Newton, {} temperature change, {} below 0 K)",
+        n(&json, "counts.steps"),
+        n(&json, "counts.rejected_steps"),
+        n(&json, "counts.rejected_newton"),
+        n(&json, "counts.rejected_temperature_change"),
+        n(&json, "counts.rejected_negative_temperature"),
+    );
+    assert!(
+        n(&json, "counts.rejected_steps") > 0,
+        "the case rejects steps"
+    );
+    assert!(text.contains(&expected), "{expected:?} not in:\n{text}");
+}
