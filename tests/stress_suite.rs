@@ -287,6 +287,14 @@ fn forced_step_of_one_millisecond() {
     assert!(peak.abs() < 0.02 && radiated.abs() < 0.01 && stored.abs() < 1e-4);
     // The laser-on steps were cut (the scan lasts 0.25 ms, less than one forced step).
     assert!(n(&big, "counts.rejected_temperature_change") > 0);
+    // The 5,500 K peak is above IN625's boiling point (3186 K): said, not silent.
+    let warnings = big["warnings"].as_array().expect("a warnings list");
+    assert!(
+        warnings.iter().any(|w| w
+            .as_str()
+            .is_some_and(|w| w.contains("above the boiling point"))),
+        "{warnings:?}"
+    );
 }
 
 /// A 1 ns forced step. Reference: the same case at 25 ns. Tolerance 1e-3 on the peak
