@@ -11,7 +11,7 @@ base = open('recipes/verify/eagar-tsai.amr').read()
 rows = []
 for h in [40, 28, 20, 14, 10]:
     travel = 0.6 * h / 20
-    txt = base.replace('resolution { finest = radius / 4.25  coarsest = 160 um  refine_within = radius / 2.125  gamma = 5 }',
+    txt = base.replace('resolution { finest = finest  coarsest = 160 um  refine_within = 2 * finest  gamma = 5 }',
                        f'resolution {{ finest = {h} um  coarsest = 160 um  refine_within = 100 um  gamma = 5 }}')
     txt = re.sub(r'step \{ max_travel = 0\.6', f'step {{ max_travel = {travel:.4f}', txt)
     assert f'finest = {h} um' in txt and f'max_travel = {travel:.4f}' in txt

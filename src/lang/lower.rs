@@ -533,9 +533,14 @@ impl<'w> Lowerer<'w> {
                     None => "(error)".to_string(),
                 };
                 let name = &self.lets[index].name;
+                let quantity = match value.as_ref().map(|v| &v.value) {
+                    Some(Value::Quantity(q)) => Some(*q),
+                    _ => None,
+                };
                 recipe.lets.push(LetValue {
                     name: Sp::new(name.name.clone(), name.span),
                     display,
+                    quantity,
                 });
             }
         }

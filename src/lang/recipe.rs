@@ -37,6 +37,8 @@ pub struct LetValue {
     pub name: Sp<String>,
     /// Printable value in SI units, e.g. `137.9 W`.
     pub display: String,
+    /// The value when it is a quantity (SI value and dimension), for `hotm sweep --vary`.
+    pub quantity: Option<super::units::Quantity>,
 }
 
 /// A material property: constant or a table in temperature (K) -> value (SI).
