@@ -1,4 +1,5 @@
-//! The `hotm` command line: `check`, `plan`, `run`, `stdlib`, `fmt`. The only place that prints.
+//! The `hotm` command line: `check`, `plan`, `run`, `sweep`, `stdlib`, `fmt`. The only place
+//! that prints.
 //!
 //! Exit codes: 0 ok (warnings allowed), 1 recipe errors (or a scene refused for memory),
 //! 2 usage errors (bad flags, an unreadable file, a malformed `--set` or `--max-memory`),
@@ -120,6 +121,42 @@ enum Command {
         #[arg(long, value_name = "SIZE")]
         max_memory: Option<String>,
     },
+    /// Run a grid of cases over varied `let`s (process maps): `--vary power=100W..300W:5`.
+    Sweep {
+        file: PathBuf,
+        /// A varied `let`: `NAME=LO..HI:N`, N values from LO to HI inclusive (units checked
+        /// like `--set`). Repeat for a grid; the first is the maps' x axis, the second y.
+        #[arg(long = "vary", value_name = "NAME=LO..HI:N", required = true)]
+        vary: Vec<String>,
+        /// Override a top-level `let` in every case: `--set finest=30um`.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// The scene to run when the recipe has several.
+        #[arg(long)]
+        scene: Option<String>,
+        /// Folder for sweep.csv, sweep.json, depth-map.png and width-map.png.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print the sweep as JSON on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Cases run at once (default: cores / threads-per-case).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Kernel threads of each case (default 1).
+        #[arg(long)]
+        threads_per_case: Option<usize>,
+        /// Write one plan JSON per case and cases.csv to DIR, and run nothing.
+        #[arg(long, value_name = "DIR")]
+        emit_plans: Option<PathBuf>,
+        /// Lack of fusion below this depth (default: the recipe's layer thickness, else 50um).
+        #[arg(long, value_name = "LENGTH")]
+        layer_thickness: Option<String>,
+        /// Refuse cases whose estimated memory exceeds this (`16GB`, `800MiB`, bytes);
+        /// default: 80 % of the machine's memory.
+        #[arg(long, value_name = "SIZE")]
+        max_memory: Option<String>,
+    },
     /// List what the embedded standard library offers.
     Stdlib {
         /// As JSON.
@@ -194,6 +231,35 @@ fn main() -> ExitCode {
                 out: out.as_deref(),
                 json,
                 threads,
+                max_memory: max_memory.as_deref(),
+                color: color(),
+            }),
+            Err(code) => code,
+        },
+        Command::Sweep {
+            file,
+            vary,
+            set,
+            scene,
+            out,
+            json,
+            jobs,
+            threads_per_case,
+            emit_plans,
+            layer_thickness,
+            max_memory,
+        } => match overrides(&set) {
+            Ok(overrides) => cli::sweep::sweep(&cli::sweep::SweepArgs {
+                file: &file,
+                vary: &vary,
+                overrides: &overrides,
+                scene: scene.as_deref(),
+                out: out.as_deref(),
+                json,
+                jobs,
+                threads_per_case,
+                emit_plans: emit_plans.as_deref(),
+                layer_thickness: layer_thickness.as_deref(),
                 max_memory: max_memory.as_deref(),
                 color: color(),
             }),

@@ -1,9 +1,11 @@
-//! Files a run writes: VTU/PVD snapshots, CSV, PNG pictures, the JSON summary; all atomic.
+//! Files a run writes: VTU/PVD snapshots, CSV, PNG pictures (melt pool, scan, process maps),
+//! the JSON summary; all atomic.
 
 pub mod atomic;
 pub mod csv;
 pub mod melt_pool_png;
 pub mod picture;
+pub mod process_map_png;
 pub mod pvd;
 pub mod scan_png;
 pub mod solidification;

@@ -1,4 +1,5 @@
 //! Studies on top of the kernel: analytic references (Eagar-Tsai), convergence of error
-//! against run time, and sweeps.
+//! against run time, and sweeps (`sweep`: process maps over varied `let`s).
 
 pub mod eagar_tsai;
+pub mod sweep;

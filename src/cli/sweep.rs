@@ -1,0 +1,504 @@
+//! `hotm sweep`: a grid of cases over `--vary NAME=LO..HI:N` (each the recipe compiled with
+//! `--set` overrides), run in parallel with a progress bar over cases, then a table on stdout
+//! (or `--json`) and, with `--out DIR`, `sweep.csv`, `sweep.json`, `depth-map.png` and
+//! `width-map.png`; `--emit-plans DIR` writes one plan per case and an index instead of
+//! running.
+//!
+//! Exit codes: 0 every case ran, 1 recipe or `--vary` errors (or a case refused for memory),
+//! 2 usage errors (unreadable file, bad `--max-memory`, unwritable outputs), 3 a case failed
+//! numerically (the other cases' results are still reported and written).
+
+use hotm::lang::units::{lookup, Dim};
+use hotm::output::atomic::write_atomic;
+use hotm::output::process_map_png::{
+    draw_line_plot, draw_process_map, short_number, LinePlot, MapAxis, MapCell, ProcessMap,
+};
+use hotm::plan::compile::memory;
+use hotm::study::sweep::{
+    cases_index_csv, compile_cases, concurrent_jobs, grid, layer_thickness, parse_vary,
+    plan_file_name, resolve_axes, run_cases, to_csv, Axis, CaseResult, CaseStatus, CompiledCase,
+    Criteria, LayerThicknessSource, RunSettings, SweepError, SweepReport, KEYHOLE_DEPTH_TO_WIDTH,
+};
+use hotm::{FsWorld, Override};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::Path;
+use std::time::Instant;
+
+/// Arguments of `hotm sweep`.
+pub struct SweepArgs<'a> {
+    pub file: &'a Path,
+    pub vary: &'a [String],
+    pub overrides: &'a [Override],
+    pub scene: Option<&'a str>,
+    pub out: Option<&'a Path>,
+    pub json: bool,
+    pub jobs: Option<usize>,
+    pub threads_per_case: Option<usize>,
+    pub emit_plans: Option<&'a Path>,
+    pub layer_thickness: Option<&'a str>,
+    pub max_memory: Option<&'a str>,
+    pub color: bool,
+}
+
+/// Run a sweep; returns the exit code.
+pub fn sweep(args: &SweepArgs) -> u8 {
+    let wall = Instant::now();
+    let mut specs = Vec::new();
+    for text in args.vary {
+        match parse_vary(text) {
+            Ok(s) => specs.push(s),
+            Err(e) => return report_error(e, args.color),
+        }
+    }
+    let layer_flag_m = match args.layer_thickness.map(parse_length) {
+        None => None,
+        Some(Ok(m)) => Some(m),
+        Some(Err(message)) => {
+            eprintln!("error[sweep::layer_thickness]: {message}");
+            eprintln!("  help: give a length such as `--layer-thickness 40um`");
+            return 1;
+        }
+    };
+    let limit = match args.max_memory {
+        Some(text) => match memory::parse_size(text) {
+            Some(bytes) => Some(bytes),
+            None => {
+                eprintln!("error: `--max-memory {text}`: expected a size such as `16GB`, `800MiB` or a number of bytes");
+                return 2;
+            }
+        },
+        None => memory::default_limit_bytes(),
+    };
+    let axes = match resolve_axes(&FsWorld, args.file, args.overrides, &specs) {
+        Ok(a) => a,
+        Err(e) => return report_error(e, args.color),
+    };
+    let compiled = match compile_cases(&FsWorld, args.file, args.scene, grid(&axes, args.overrides))
+    {
+        Ok(c) => c,
+        Err(e) => return report_error(e, args.color),
+    };
+    eprint!(
+        "{}",
+        hotm::render(&compiled.warnings, &compiled.sources, args.color)
+    );
+    let cases = compiled.cases;
+    if let Some(dir) = args.emit_plans {
+        return emit_plans(dir, &axes, &cases);
+    }
+
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads_per_case = args.threads_per_case.unwrap_or(1).max(1);
+    let requested_jobs = args
+        .jobs
+        .unwrap_or((cores / threads_per_case).max(1))
+        .max(1);
+    if requested_jobs * threads_per_case > cores {
+        eprintln!(
+            "warning: {requested_jobs} jobs x {threads_per_case} threads per case is more than the {cores} cores"
+        );
+    }
+    let jobs = concurrent_jobs(requested_jobs, &cases, limit);
+    if jobs < requested_jobs.min(cases.len()) {
+        eprintln!(
+            "note: running {jobs} case{} at a time so that they fit in the memory limit together",
+            if jobs == 1 { "" } else { "s" }
+        );
+    }
+    let (layer_m, layer_source) = layer_thickness(layer_flag_m, &cases);
+    let first = &cases[0].plan;
+    let isotherm_k = first.outputs.melt_pool.as_ref().map(|m| m.isotherm_k);
+    if isotherm_k.is_none() {
+        eprintln!("warning: the recipe measures no melt pool (`output {{ melt_pool(...) }}`): no length, width, depth, flags or maps");
+    }
+    let boiling_k = first
+        .materials
+        .get(first.domain.material)
+        .and_then(|m| m.boiling_k);
+    let settings = RunSettings {
+        jobs,
+        threads_per_case,
+        memory_limit_bytes: limit,
+        layer_thickness_m: layer_m,
+    };
+    eprintln!(
+        "sweep of {} ({}): {} cases, {jobs} at a time, {threads_per_case} thread{} each",
+        args.file.display(),
+        first.scene,
+        cases.len(),
+        if threads_per_case == 1 { "" } else { "s" }
+    );
+    let progress = ProgressBar::new(cases.len() as u64);
+    if let Ok(style) = ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} cases {msg} (ETA {eta})",
+    ) {
+        progress.set_style(style);
+    }
+    let on_done = |r: &CaseResult| {
+        progress.inc(1);
+        progress.set_message(format!(
+            "last: {} {}",
+            values_text(&axes, r),
+            status_text(r)
+        ));
+    };
+    let results = run_cases(&cases, &axes, &settings, &on_done);
+    progress.finish_and_clear();
+
+    let report = SweepReport {
+        recipe: args.file.display().to_string(),
+        scene: first.scene.clone(),
+        isotherm_k,
+        axes: axes.clone(),
+        criteria: Criteria {
+            layer_thickness_m: layer_m,
+            layer_thickness_source: layer_source,
+            keyhole_depth_to_width: KEYHOLE_DEPTH_TO_WIDTH,
+            boiling_k,
+        },
+        jobs,
+        threads_per_case,
+        wall_time_s: wall.elapsed().as_secs_f64(),
+        cases: results,
+    };
+    let json = match serde_json::to_string_pretty(&report) {
+        Ok(j) => j,
+        Err(e) => {
+            eprintln!("error: cannot write JSON: {e}");
+            return 2;
+        }
+    };
+    if let Some(out) = args.out {
+        if let Err(e) = write_outputs(out, &report, &json) {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    }
+    if args.json {
+        println!("{json}");
+    } else {
+        print!("{}", table(&report));
+    }
+    for r in &report.cases {
+        if let Some(d) = &r.diagnostic {
+            eprintln!(
+                "case {} ({}) {}: {d}",
+                r.index,
+                values_text(&axes, r),
+                status_text(r)
+            );
+        }
+    }
+    if let Some(out) = args.out {
+        eprintln!("written to {}", out.display());
+    }
+    if report.cases.iter().any(|r| r.status == CaseStatus::Failed) {
+        3
+    } else if report.cases.iter().any(|r| r.status == CaseStatus::Refused) {
+        1
+    } else {
+        0
+    }
+}
+
+fn report_error(e: SweepError, color: bool) -> u8 {
+    match e {
+        SweepError::Vary { message, help } => {
+            eprintln!("error[sweep::vary]: {message}");
+            eprintln!("  help: {help}");
+            1
+        }
+        SweepError::Load(e) => {
+            eprintln!("error: {e}");
+            2
+        }
+        SweepError::Recipe {
+            case,
+            overrides,
+            diagnostics,
+            sources,
+        } => {
+            eprint!("{}", hotm::render(&diagnostics, &sources, color));
+            let sets: Vec<String> = overrides
+                .iter()
+                .map(|o| format!("--set {}={}", o.name, o.value))
+                .collect();
+            match case {
+                Some(k) => eprintln!(
+                    "error: case {k} of the sweep does not compile ({})",
+                    sets.join(" ")
+                ),
+                None if !sets.is_empty() => {
+                    eprintln!("error: the recipe does not compile with {}", sets.join(" "))
+                }
+                None => eprintln!("error: the recipe has errors"),
+            }
+            1
+        }
+    }
+}
+
+/// A length such as `50um`, `50 um`, `0.05mm`, m.
+fn parse_length(text: &str) -> Result<f64, String> {
+    let t = text.trim();
+    let split = t
+        .find(|c: char| c.is_alphabetic() || c == 'µ')
+        .unwrap_or(t.len());
+    let (number, unit) = t.split_at(split);
+    let value: f64 = number
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}`: expected a number with a length unit"))?;
+    let info = lookup(unit.trim()).ok_or_else(|| format!("`{text}`: unknown unit"))?;
+    if info.dim != Dim::LENGTH || info.is_celsius {
+        return Err(format!("`{text}` is not a length"));
+    }
+    let m = value * info.scale;
+    if !(m.is_finite() && m > 0.0) {
+        return Err(format!("`{text}`: the layer thickness must be positive"));
+    }
+    Ok(m)
+}
+
+fn emit_plans(dir: &Path, axes: &[Axis], cases: &[CompiledCase]) -> u8 {
+    for c in cases {
+        let path = dir.join(plan_file_name(c.spec.index));
+        let text = match serde_json::to_string_pretty(&c.plan) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("error: cannot write the plan of case {}: {e}", c.spec.index);
+                return 2;
+            }
+        };
+        if let Err(e) = write_atomic(&path, text.as_bytes()) {
+            eprintln!("error: cannot write {}: {e}", path.display());
+            return 2;
+        }
+    }
+    let index = dir.join("cases.csv");
+    if let Err(e) = write_atomic(&index, cases_index_csv(axes, cases).as_bytes()) {
+        eprintln!("error: cannot write {}: {e}", index.display());
+        return 2;
+    }
+    eprintln!(
+        "{} plans and cases.csv written to {}; run one with `hotm run {}`",
+        cases.len(),
+        dir.display(),
+        dir.join(plan_file_name(0)).display()
+    );
+    0
+}
+
+/// Display scale and unit of an axis: lengths in µm, everything else in SI.
+fn display_unit(axis: &Axis) -> (f64, String) {
+    if axis.dim == Dim::LENGTH {
+        (1e6, "µm".into())
+    } else {
+        (1.0, axis.unit.clone())
+    }
+}
+
+fn axis_title(axis: &Axis) -> String {
+    let (_, unit) = display_unit(axis);
+    if axis.dim == Dim::NONE {
+        axis.name.clone()
+    } else {
+        format!("{} ({unit})", axis.name)
+    }
+}
+
+fn values_text(axes: &[Axis], r: &CaseResult) -> String {
+    axes.iter()
+        .zip(&r.values_si)
+        .map(|(a, &v)| {
+            let (scale, unit) = display_unit(a);
+            if a.dim == Dim::NONE {
+                format!("{}={}", a.name, short_number(v))
+            } else {
+                format!("{}={} {unit}", a.name, short_number(v * scale))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn status_text(r: &CaseResult) -> String {
+    match r.status {
+        CaseStatus::Failed => return "FAILED".into(),
+        CaseStatus::Refused => return "REFUSED".into(),
+        CaseStatus::Ok => {}
+    }
+    let Some(f) = &r.flags else {
+        return "ok".into();
+    };
+    let mut parts = Vec::new();
+    if f.lack_of_fusion {
+        parts.push("lack of fusion".to_string());
+    }
+    if f.conduction_mode {
+        parts.push("conduction".to_string());
+    }
+    if f.keyhole_risk {
+        parts.push(format!("keyhole risk ({})", f.keyhole_reasons.join(", ")));
+    }
+    parts.join(", ")
+}
+
+/// The stdout table.
+fn table(report: &SweepReport) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let mut header: Vec<String> = report.axes.iter().map(axis_title).collect();
+    for h in [
+        "L (µm)",
+        "W (µm)",
+        "D (µm)",
+        "peak T (K)",
+        "cooling (K/s)",
+        "balance",
+        "wall (s)",
+    ] {
+        header.push(h.to_string());
+    }
+    let widths: Vec<usize> = header.iter().map(|h| h.chars().count().max(9)).collect();
+    let row = |cells: &[String]| -> String {
+        cells
+            .iter()
+            .zip(&widths)
+            .map(|(c, &w)| format!("{c:>w$}"))
+            .collect::<Vec<_>>()
+            .join("  ")
+    };
+    let _ = writeln!(s, "{}  regime", row(&header));
+    let um = |x: Option<f64>| x.map_or("-".into(), |v| format!("{:.1}", v * 1e6));
+    for r in &report.cases {
+        let mut cells: Vec<String> = report
+            .axes
+            .iter()
+            .zip(&r.values_si)
+            .map(|(a, &v)| short_number(v * display_unit(a).0))
+            .collect();
+        cells.push(um(r.length_m));
+        cells.push(um(r.width_m));
+        cells.push(um(r.depth_m));
+        cells.push(
+            r.peak_temperature_k
+                .map_or("-".into(), |v| format!("{v:.0}")),
+        );
+        cells.push(
+            r.cooling_rate_k_per_s
+                .map_or("-".into(), |v| format!("{v:.3e}")),
+        );
+        cells.push(r.balance_error.map_or("-".into(), |v| format!("{v:.1e}")));
+        cells.push(format!("{:.2}", r.wall_time_s));
+        let _ = writeln!(s, "{}  {}", row(&cells), status_text(r));
+    }
+    let c = &report.criteria;
+    let source = match c.layer_thickness_source {
+        LayerThicknessSource::Flag => "--layer-thickness",
+        LayerThicknessSource::Recipe => "the recipe's layer thickness",
+        LayerThicknessSource::Default => "default; the recipe has no layer thickness",
+    };
+    let _ = writeln!(
+        s,
+        "lack of fusion: depth < {} µm ({source}); keyhole risk: depth/width > {}{}",
+        short_number(c.layer_thickness_m * 1e6),
+        c.keyhole_depth_to_width,
+        c.boiling_k.map_or(
+            " (no boiling point in the recipe)".to_string(),
+            |b| format!(" or peak T > {b:.0} K (boiling)")
+        )
+    );
+    s
+}
+
+fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), String> {
+    let write = |name: &str, bytes: &[u8]| {
+        write_atomic(&out.join(name), bytes)
+            .map_err(|e| format!("cannot write {}: {e}", out.join(name).display()))
+    };
+    write("sweep.json", json.as_bytes())?;
+    write("sweep.csv", to_csv(&report.axes, &report.cases).as_bytes())?;
+    if report.isotherm_k.is_none() {
+        return Ok(());
+    }
+    let c = &report.criteria;
+    let source = match c.layer_thickness_source {
+        LayerThicknessSource::Flag => "--layer-thickness",
+        LayerThicknessSource::Recipe => "recipe",
+        LayerThicknessSource::Default => "default",
+    };
+    let lof_label = format!(
+        "lack of fusion: D < {} µm ({source})",
+        short_number(c.layer_thickness_m * 1e6)
+    );
+    let keyhole_label = match c.boiling_k {
+        Some(b) => format!("keyhole risk: D/W > 0.5 or T > {b:.0} K"),
+        None => "keyhole risk: D/W > 0.5".to_string(),
+    };
+    let subtitle = format!(
+        "{} ({}); melt pool at the {:.0} K isotherm; no evaporation, recoil or melt flow modelled: keyhole-risk depths are conduction-model depths",
+        report.scene,
+        report.recipe,
+        report.isotherm_k.unwrap_or(0.0)
+    );
+    let cell = |r: &CaseResult, value: Option<f64>| MapCell {
+        value: value.map(|v| v * 1e6),
+        lack_of_fusion: r.flags.as_ref().is_some_and(|f| f.lack_of_fusion),
+        keyhole_risk: r.flags.as_ref().is_some_and(|f| f.keyhole_risk),
+        failed: r.status != CaseStatus::Ok,
+    };
+    let metrics: [(&str, &str, fn(&CaseResult) -> Option<f64>); 2] = [
+        ("depth", "depth-map.png", |r| r.depth_m),
+        ("width", "width-map.png", |r| r.width_m),
+    ];
+    let axis = |a: &Axis| MapAxis {
+        title: axis_title(a),
+        values: a.values_si.iter().map(|v| v * display_unit(a).0).collect(),
+    };
+    for (what, file, get) in metrics {
+        let canvas = match report.axes.as_slice() {
+            [x] => draw_line_plot(&LinePlot {
+                title: format!("melt-pool {what} over {}", x.name),
+                subtitle: subtitle.clone(),
+                x: axis(x),
+                value_title: format!("{what} (µm)"),
+                cells: report.cases.iter().map(|r| cell(r, get(r))).collect(),
+                reference: (what == "depth").then(|| {
+                    (
+                        c.layer_thickness_m * 1e6,
+                        format!("layer {} µm", short_number(c.layer_thickness_m * 1e6)),
+                    )
+                }),
+                lack_of_fusion_label: lof_label.clone(),
+                keyhole_label: keyhole_label.clone(),
+            }),
+            [x, y] => {
+                // Cases run with the first axis slowest; the map wants x fastest.
+                let (nx, ny) = (x.values_si.len(), y.values_si.len());
+                let mut cells = vec![MapCell::default(); nx * ny];
+                for r in &report.cases {
+                    cells[r.grid_index[1] * nx + r.grid_index[0]] = cell(r, get(r));
+                }
+                draw_process_map(&ProcessMap {
+                    title: format!("melt-pool {what} over {} and {}", x.name, y.name),
+                    subtitle: subtitle.clone(),
+                    x: axis(x),
+                    y: axis(y),
+                    value_title: format!("{what} (µm)"),
+                    cells,
+                    lack_of_fusion_label: lof_label.clone(),
+                    keyhole_label: keyhole_label.clone(),
+                })
+            }
+            _ => {
+                eprintln!("note: no maps for a sweep over more than two quantities (CSV and JSON are written)");
+                return Ok(());
+            }
+        };
+        canvas
+            .and_then(|c| c.write_png(&out.join(file)))
+            .map_err(|e| format!("cannot draw {file}: {e}"))?;
+    }
+    Ok(())
+}
