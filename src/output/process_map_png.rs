@@ -394,7 +394,7 @@ pub fn draw_line_plot(plot: &LinePlot) -> Result<Canvas, PictureError> {
         150,
         520,
         &[
-            (conduction, "conduction mode"),
+            (conduction, "conduction mode, no flag"),
             (lof, plot.lack_of_fusion_label.as_str()),
             (KEYHOLE, plot.keyhole_label.as_str()),
             (FAILED, "failed or refused (drawn at 0)"),
