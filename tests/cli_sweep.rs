@@ -2,7 +2,8 @@
 //! `--set finest=40um` (about a second per case): CSV and JSON shape and values, physical
 //! trends (a deeper and wider pool with more power, a shallower one with more speed), the
 //! process-map PNGs, regime flags on a crafted material with a boiling point, `--emit-plans`
-//! with `hotm run` of an emitted plan, memory refusal, and clear errors for bad `--vary`.
+//! with `hotm run` of an emitted plan, memory refusal, a failing case that does not stop the
+//! sweep, and clear errors for bad `--vary`.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -329,4 +330,46 @@ fn bad_vary_gives_a_clear_error() {
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("--set power"), "{stderr}");
+}
+
+#[test]
+fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
+    use hotm::study::sweep::{
+        compile_cases, grid, parse_vary, resolve_axes, run_cases, CaseStatus, RunSettings,
+    };
+    let path = Path::new(RECIPE);
+    let base = [hotm::Override {
+        name: "finest".into(),
+        value: "40um".into(),
+    }];
+    let spec = parse_vary("power=100W..200W:2").unwrap();
+    let axes = resolve_axes(&hotm::FsWorld, path, &base, &[spec]).expect("axes");
+    let mut compiled =
+        compile_cases(&hotm::FsWorld, path, None, grid(&axes, &base)).expect("compile");
+    // Break the first case's plan the way a bad plan file could: liquidus below solidus
+    // passes the memory check and is refused by the kernel when it sets up the material.
+    let material = &mut compiled.cases[0].plan.materials[0];
+    material.liquidus_k = material.solidus_k - 10.0;
+    let settings = RunSettings {
+        jobs: 1,
+        threads_per_case: 1,
+        memory_limit_bytes: None,
+        layer_thickness_m: 50e-6,
+    };
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let results = run_cases(&compiled.cases, &axes, &settings, &|_| {
+        done.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    });
+    assert_eq!(done.into_inner(), 2);
+    assert_eq!(results[0].status, CaseStatus::Failed);
+    let diagnostic = results[0].diagnostic.as_deref().unwrap_or("");
+    assert!(diagnostic.contains("liquidus"), "{diagnostic}");
+    assert!(results[0].depth_m.is_none() && results[0].flags.is_none());
+    assert_eq!(
+        results[1].status,
+        CaseStatus::Ok,
+        "{:?}",
+        results[1].diagnostic
+    );
+    assert!(results[1].depth_m.is_some_and(|d| d > 30e-6));
 }
