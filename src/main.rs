@@ -143,7 +143,8 @@ enum Command {
         /// Cases run at once (default: cores / threads-per-case).
         #[arg(long)]
         jobs: Option<usize>,
-        /// Kernel threads of each case (default 1).
+        /// Kernel threads of each case (default: cores / jobs, so 1 when there are at least
+        /// as many cases as cores).
         #[arg(long)]
         threads_per_case: Option<usize>,
         /// Write one plan JSON per case and cases.csv to DIR, and run nothing.

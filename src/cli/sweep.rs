@@ -88,11 +88,18 @@ pub fn sweep(args: &SweepArgs) -> u8 {
     }
 
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads_per_case = args.threads_per_case.unwrap_or(1).max(1);
-    let requested_jobs = args
-        .jobs
-        .unwrap_or((cores / threads_per_case).max(1))
-        .max(1);
+    // Defaults fill the cores: one case per core, and the spare cores shared among the cases
+    // when there are fewer cases than cores.
+    let n_cases = cases.len().max(1);
+    let (requested_jobs, threads_per_case) = match (args.jobs, args.threads_per_case) {
+        (Some(j), Some(t)) => (j.max(1), t.max(1)),
+        (Some(j), None) => (j.max(1), (cores / j.clamp(1, n_cases)).max(1)),
+        (None, Some(t)) => ((cores / t.max(1)).max(1), t.max(1)),
+        (None, None) => {
+            let j = cores.min(n_cases);
+            (j, (cores / j).max(1))
+        }
+    };
     if requested_jobs * threads_per_case > cores {
         eprintln!(
             "warning: {requested_jobs} jobs x {threads_per_case} threads per case is more than the {cores} cores"
@@ -122,10 +129,11 @@ pub fn sweep(args: &SweepArgs) -> u8 {
         layer_thickness_m: layer_m,
     };
     eprintln!(
-        "sweep of {} ({}): {} cases, {jobs} at a time, {threads_per_case} thread{} each",
+        "sweep of {} ({}): {} case{}, {jobs} at a time, {threads_per_case} thread{} each",
         args.file.display(),
         first.scene,
         cases.len(),
+        if cases.len() == 1 { "" } else { "s" },
         if threads_per_case == 1 { "" } else { "s" }
     );
     let progress = ProgressBar::new(cases.len() as u64);
@@ -448,7 +456,8 @@ fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), Str
         keyhole_risk: r.flags.as_ref().is_some_and(|f| f.keyhole_risk),
         failed: r.status != CaseStatus::Ok,
     };
-    let metrics: [(&str, &str, fn(&CaseResult) -> Option<f64>); 2] = [
+    type Metric = fn(&CaseResult) -> Option<f64>;
+    let metrics: [(&str, &str, Metric); 2] = [
         ("depth", "depth-map.png", |r| r.depth_m),
         ("width", "width-map.png", |r| r.width_m),
     ];

@@ -644,8 +644,8 @@ pub fn concurrent_jobs(requested: usize, cases: &[CompiledCase], limit: Option<u
             .filter(|&b| b <= limit)
             .max()
             .unwrap_or(0);
-        if largest > 0 {
-            jobs = jobs.min((limit / largest).max(1) as usize);
+        if let Some(fit) = limit.checked_div(largest) {
+            jobs = jobs.min(fit.max(1) as usize);
         }
     }
     jobs
