@@ -325,6 +325,18 @@ fn bad_vary_gives_a_clear_error() {
         assert!(stderr.contains(expected), "{vary}: {stderr}");
         assert!(!stderr.contains("panicked"), "{vary}: {stderr}");
     }
+    for (layer, expected) in [("50W", "is not a length"), ("0um", "must be positive")] {
+        let out = sweep(&[
+            RECIPE,
+            "--vary",
+            "power=100W..200W:2",
+            "--layer-thickness",
+            layer,
+        ]);
+        assert_eq!(out.status.code(), Some(1), "{layer}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(expected), "{layer}: {stderr}");
+    }
     // An unknown unit is the front end's diagnostic on the `--set` text.
     let out = sweep(&[RECIPE, "--vary", "power=100Wx..200W:2"]);
     assert_eq!(out.status.code(), Some(1));

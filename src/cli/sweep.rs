@@ -249,9 +249,11 @@ fn report_error(e: SweepError, color: bool) -> u8 {
 /// A length such as `50um`, `50 um`, `0.05mm`, m.
 fn parse_length(text: &str) -> Result<f64, String> {
     let t = text.trim();
-    let split = t
-        .find(|c: char| c.is_alphabetic() || c == 'µ')
-        .unwrap_or(t.len());
+    // The longest prefix that is a number (so `5e-5m` splits after `5e-5`), then the unit.
+    let split = (1..=t.len())
+        .rev()
+        .find(|&i| t.is_char_boundary(i) && t[..i].trim().parse::<f64>().is_ok())
+        .unwrap_or(0);
     let (number, unit) = t.split_at(split);
     let value: f64 = number
         .trim()
