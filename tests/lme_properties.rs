@@ -471,9 +471,10 @@ fn bad_options_are_errors() {
             gamma: 1.8,
             tolerance: 1.5,
         },
-        // Support radius 1.52 h: cannot reach the cell corners.
+        // Support radius 0.88 h: below the node spacing (the leaf's own nodes would be the
+        // whole support; refused as a likely mistake).
         LmeParams {
-            gamma: 4.0,
+            gamma: 12.0,
             tolerance: 1e-4,
         },
     ] {

@@ -93,20 +93,17 @@ fn other_spot_and_absorptivity() {
     ]);
 }
 
-/// Known deviation, asserted as today's behaviour: at a slow scan with a large spot and low
-/// conductivity the length comes out 3.1 % short at the default resolution (FIXME: find out
-/// whether the track is too short for a steady pool at 0.25 m/s or the step rule is too coarse).
+/// A slow scan with a large spot and low conductivity (a shallow pool, D = 26.6 um): it missed
+/// the length by 3.1 % while the finest spacing was radius / 4.25 with 0.6 radii of travel per
+/// step; with radius / 6 and the step following h it is within 0.2 %.
 #[test]
-fn slow_scan_large_spot_low_conductivity_is_within_four_percent() {
-    let e = errors(&[
+fn slow_scan_large_spot_low_conductivity() {
+    assert_within_3_percent(&[
         "power=100W",
         "speed=0.25m/s",
         "radius=100um",
         "conductivity=15W/(m K)",
     ]);
-    for (name, x) in ["length", "width", "depth"].iter().zip(e) {
-        assert!(x.abs() < 0.04, "{name} off by {:+.2} %", x * 100.0);
-    }
 }
 
 #[test]

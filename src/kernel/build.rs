@@ -51,7 +51,9 @@
 //! it is off by default because it adds 35-110 % to the build (see `CORRECTION_TOLERANCE`).
 
 use crate::kernel::discretization::{Discretization, EvalError, ShapeEvaluator, Supports};
-use crate::kernel::lme::{LmeFailure, LmeParams, LocalSpacing, Scratch, ShapeFunctions, Want};
+use crate::kernel::lme::{
+    LmeFailure, LmeParams, LocalSpacing, Scratch, ShapeFunctions, Want, MIN_SUPPORT_REACH,
+};
 use crate::kernel::points::{
     self, gauss, octree::Octree, spacing::SpacingField, Geometry, TransitionQuadrature,
 };
@@ -149,13 +151,14 @@ impl BuildOptions {
                 "LME support tolerance must be in (0, 1) (got {tolerance})"
             )));
         }
-        // The support must reach every corner of the point's own cell (distance up to
-        // sqrt(3) h) so the point is inside its nodes' hull.
+        // The point's own leaf nodes always join its support (`points::spacing`), which keeps
+        // it inside its nodes' hull; the radius only adds neighbours. Below the lattice
+        // spacing it would add none, so a smaller radius is refused as a likely mistake.
         let reach = (-tolerance.ln() / gamma).sqrt();
-        if reach < 1.8 {
+        if reach < MIN_SUPPORT_REACH * (1.0 - 1e-9) {
             return Err(BuildError::Parameter(format!(
-                "LME support radius {reach:.2} h is too small to reach the cell corners \
-                 (needs >= 1.8 h): lower gamma (now {gamma}) or the tolerance (now {tolerance})"
+                "LME support radius {reach:.2} h is below the node spacing (needs >= \
+                 {MIN_SUPPORT_REACH} h): lower gamma (now {gamma}) or the tolerance (now {tolerance})"
             )));
         }
         if !(1..=gauss::MAX_POINTS).contains(&self.points_per_cell_edge) {
@@ -208,7 +211,10 @@ impl Counts {
     /// h = 20 um, against 58 estimated.
     pub fn estimated_support_entries(&self, lme: &LmeParams) -> u64 {
         let reach = (-lme.tolerance.ln() / lme.gamma).sqrt();
-        let per_point = 1.2 * 4.0 / 3.0 * std::f64::consts::PI * reach.powi(3);
+        // The leaf's own nodes always join (8 corners, plus hanging nodes at transitions):
+        // measured 8.5 a point at gamma 10 (R = 1 h) on the Eagar-Tsai box, against 5 from
+        // the ball alone.
+        let per_point = (1.2 * 4.0 / 3.0 * std::f64::consts::PI * reach.powi(3)).max(9.0);
         (per_point * self.material_points as f64).ceil() as u64
     }
 

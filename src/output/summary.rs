@@ -42,6 +42,9 @@ pub struct CountsSummary {
     pub rejected_steps: usize,
     pub newton_iterations: usize,
     pub cg_iterations: usize,
+    /// Stored conduction matrix entries (0 when matrix-free).
+    #[serde(default)]
+    pub matrix_entries: usize,
 }
 
 /// An operator left out and why.
@@ -106,6 +109,7 @@ impl Summary {
                 rejected_steps: results.counts.rejected_steps,
                 newton_iterations: results.counts.newton_iterations,
                 cg_iterations: results.counts.cg_iterations,
+                matrix_entries: results.counts.matrix_entries,
             },
             wall_time_s,
             end_time_s: results.end_time_s,

@@ -29,6 +29,22 @@ pub struct NewtonSettings {
     pub max_cg_iterations: usize,
     pub conductivity: ConductivityUpdate,
     pub update: NewtonUpdate,
+    /// Relative residual tolerance of a linear step (constant properties, no latent heat, no
+    /// radiation): one conjugate-gradient solve to a tenth of it, then the step is accepted on
+    /// the residual alone (the correction of a linear step is exact up to the CG residual).
+    #[serde(default = "default_linear_relative_tolerance")]
+    pub linear_relative_tolerance: f64,
+}
+
+/// See `NewtonSettings::linear_relative_tolerance`.
+///
+/// Measured on the Eagar-Tsai recipe at h = 14 um (85 steps): 1e-8 (Newton's own tolerance)
+/// 1,353 CG iterations, 1e-6 1,016, 1e-5 929, 1e-4 760, with L, W, D equal to 0.01 % in all
+/// four and the energy balance error 1.2e-10, 2.5e-8, 6.5e-8, 5.3e-7.
+pub const LINEAR_RELATIVE_TOLERANCE: f64 = 1e-5;
+
+fn default_linear_relative_tolerance() -> f64 {
+    LINEAR_RELATIVE_TOLERANCE
 }
 
 /// How a Newton correction is applied to the nodes.
@@ -71,6 +87,7 @@ impl Default for NewtonSettings {
             max_cg_iterations: 2000,
             conductivity: ConductivityUpdate::Predicted,
             update: NewtonUpdate::Enthalpy,
+            linear_relative_tolerance: LINEAR_RELATIVE_TOLERANCE,
         }
     }
 }
@@ -233,6 +250,11 @@ impl<'a> HeatSolver<'a> {
             cg: CgWorkspace::default(),
             materials,
         }
+    }
+
+    /// Relative residual tolerance of a linear step (never looser than 1e-3).
+    fn linear_tolerance(&self) -> f64 {
+        self.settings.linear_relative_tolerance.min(1e-3)
     }
 
     pub fn n_nodes(&self) -> usize {
@@ -439,8 +461,10 @@ impl<'a> HeatSolver<'a> {
             // Converged: residual and estimated next correction both small, or the residual
             // at round-off level (a hundredth of the tolerance) whatever the estimate says.
             let tiny_residual = norm <= 0.01 * self.settings.relative_tolerance * scale;
-            if norm <= self.settings.relative_tolerance * scale
-                && (next_change <= self.settings.temperature_tolerance_k || tiny_residual)
+            let linear_done = self.linear && norm <= self.linear_tolerance() * scale;
+            if linear_done
+                || norm <= self.settings.relative_tolerance * scale
+                    && (next_change <= self.settings.temperature_tolerance_k || tiny_residual)
             {
                 report.newton_iterations = iteration;
                 report.convected_w = self.loss_state.convected_w * lossy as u8 as f64;
@@ -488,8 +512,11 @@ impl<'a> HeatSolver<'a> {
             // Correction: J d = -R, held rows identity with zero right-hand side.
             parallel::fill(par, &mut self.rhs, |a| -r[a] * free(a));
             self.correction.iter_mut().for_each(|v| *v = 0.0);
+            // A linear step: one correction, CG to a tenth of the linear tolerance, then
+            // accepted on the residual (`linear_done`). Not at or above it: a guess already
+            // within it would get a zero correction and never converge.
             let tolerance = if self.linear {
-                0.01 * self.settings.relative_tolerance * scale
+                0.1 * self.linear_tolerance() * scale
             } else {
                 (1e-3 * norm).max(0.01 * self.settings.relative_tolerance * scale)
             };

@@ -288,13 +288,22 @@ impl Default for LmeParams {
     }
 }
 
-/// Smallest support radius, in units of h, that `for_gamma` allows: the support must reach
-/// every corner of the point's own cell (sqrt(3) h away).
-pub const MIN_SUPPORT_REACH: f64 = 1.9;
+/// Smallest support radius, in units of h, that `for_gamma` allows (the nearest-neighbour
+/// distance of the node lattice). The hull is not this radius's job: the nodes of the point's
+/// own leaf always join its support (`points::spacing`, `LocalSpacing::hull_box_m`).
+///
+/// Measured on the Eagar-Tsai recipe (h = 20 um, refine_within 70 um, 6,590 nodes): gamma 5
+/// with the former floor 1.9 h (tol 1.4e-8) stores 2.75 M conduction entries (418 a row);
+/// with tol 1e-4 (R = 1.36 h) 0.60 M (91 a row), and L, W, D change by <= 0.02 % (the weights
+/// cut are below 1e-4 of the largest). At gamma >= 10 with this floor the support is the
+/// leaf's own nodes (8.5 a point, 27.6 entries a row): on a uniform leaf LME over its 8 corners
+/// is exactly trilinear (the prior and the exponential family both factor over the axes), so
+/// the discretization meets Q1 there, and differs from it only at the 2:1 transitions.
+pub const MIN_SUPPORT_REACH: f64 = 1.0;
 
 impl LmeParams {
     /// `DEFAULT_TOLERANCE`, lowered for large gamma so that R >= `MIN_SUPPORT_REACH` h
-    /// (gamma 3 -> tol 2e-5, gamma 4 -> 5.5e-7).
+    /// (gamma 5 -> tol 1e-4, R 1.36 h; gamma 8 -> 1e-4, R 1.07 h; gamma 10 -> 4.5e-5, R 1 h).
     pub fn for_gamma(gamma: f64) -> LmeParams {
         let reach2 = MIN_SUPPORT_REACH * MIN_SUPPORT_REACH;
         let tolerance = DEFAULT_TOLERANCE.min((-gamma * reach2).exp());
