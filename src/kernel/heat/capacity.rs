@@ -15,6 +15,11 @@ pub struct LumpedCapacity {
     pub mass_kg: Vec<f64>,
     /// Total lumped mass per node, kg.
     pub node_mass_kg: Vec<f64>,
+    /// When every material is linear (constant capacity, no latent heat): per node
+    /// `(E_a(0), C_a)` with `E_a(T) = E_a(0) + C_a T` for T >= 0 (J, J/K), so the enthalpy
+    /// and its inverse skip the per-material table walk (10 % of an Eagar-Tsai run). Empty
+    /// otherwise.
+    linear: Vec<(f64, f64)>,
 }
 
 impl LumpedCapacity {
@@ -46,12 +51,38 @@ impl LumpedCapacity {
             }
             out.offsets.push(out.material.len() as u32);
         }
+        if materials.iter().all(|m| m.is_linear) {
+            out.linear = (0..n_nodes)
+                .map(|a| {
+                    let (e0, c0) = out.general_enthalpy(materials, a, 0.0);
+                    let (e1, _) = out.general_enthalpy(materials, a, 1000.0);
+                    // The slope over [0, 1000 K]; equal to dE/dT at 0 K for a linear material.
+                    let slope = if c0 > 0.0 { (e1 - e0) / 1000.0 } else { c0 };
+                    (e0, slope)
+                })
+                .collect();
+        }
         out
     }
 
     /// Enthalpy E_a(T_a), J, and dE_a/dT, J/K, of one node.
     #[inline]
     pub fn enthalpy(
+        &self,
+        materials: &[ThermalMaterial],
+        node: usize,
+        temperature_k: f64,
+    ) -> (f64, f64) {
+        if let Some(&(e0, c)) = self.linear.get(node) {
+            if temperature_k >= 0.0 {
+                return (e0 + c * temperature_k, c);
+            }
+        }
+        self.general_enthalpy(materials, node, temperature_k)
+    }
+
+    /// `enthalpy` through the materials' tables.
+    fn general_enthalpy(
         &self,
         materials: &[ThermalMaterial],
         node: usize,
@@ -91,6 +122,11 @@ impl LumpedCapacity {
         target_j: f64,
         guess_k: f64,
     ) -> f64 {
+        if let Some(&(e0, c)) = self.linear.get(node) {
+            if target_j >= e0 && c > 0.0 {
+                return (target_j - e0) / c;
+            }
+        }
         let f = |t: f64| self.enthalpy(materials, node, t);
         let (e0, de0) = f(0.0);
         if target_j <= e0 {
