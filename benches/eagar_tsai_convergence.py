@@ -7,7 +7,9 @@
 # Run from the repository root after `cargo build --release`:
 #     python3 benches/eagar_tsai_convergence.py [--reps 3] [--threads 1] [--peer VENV_PYTHON]
 # --peer runs shared/peers/fem/run_skfem.py (Q1, dt = 2h/v) with that interpreter at h = 20
-# and 10 um, interleaved with the hotm runs, so both see the same machine load.
+# and 10 um, interleaved with the hotm runs, so both see the same machine load; --ngsolve runs
+# run_ngsolve.py (P2, dt = h/v, sparse Cholesky) at h = 28 um beside hotm's 14 um level and at
+# h = 20 um beside its 10 um level.
 # Prints one line per run and a markdown table of medians (about 2 minutes without --peer).
 import argparse, json, math, os, statistics, subprocess, time
 
@@ -16,6 +18,7 @@ ap = argparse.ArgumentParser()
 ap.add_argument('--reps', type=int, default=3)
 ap.add_argument('--threads', type=int, default=1)
 ap.add_argument('--peer', default=None, help='python of a venv with scikit-fem')
+ap.add_argument('--ngsolve', default=None, help='python of a venv with ngsolve (P2, dt = h/v)')
 ap.add_argument('--levels', default='40,28,20,14,10')
 args = ap.parse_args()
 levels = [float(h) for h in args.levels.split(',')]
@@ -36,17 +39,19 @@ def run_hotm(h):
     return wall, e, d
 
 
-def run_peer(h_mm):
+def run_peer(h_mm, ngsolve=False):
     env = dict(os.environ, OMP_NUM_THREADS='1', OPENBLAS_NUM_THREADS='1')
     t = time.time()
-    out = subprocess.run([args.peer, f'{PEERS}/run_skfem.py', '--h', str(h_mm), '--order', '1',
-                          '--dtfac', '2'], capture_output=True, text=True, cwd=PEERS, env=env)
+    cmd = ([args.ngsolve, f'{PEERS}/run_ngsolve.py', '--h', str(h_mm), '--order', '2', '--dtfac',
+            '1', '--solver', 'direct', '--threads', '1'] if ngsolve else
+           [args.peer, f'{PEERS}/run_skfem.py', '--h', str(h_mm), '--order', '1', '--dtfac', '2'])
+    out = subprocess.run(cmd, capture_output=True, text=True, cwd=PEERS, env=env)
     wall = time.time() - t
     line = [l for l in out.stdout.splitlines() if l.startswith('RESULT')]
     return wall, (json.loads(line[-1][len('RESULT'):]) if line else None)
 
 
-rows, peer_rows = [], {}
+rows, peer_rows, ng_rows = [], {}, {}
 for h in levels:
     walls, peer_walls = [], []
     for rep in range(args.reps if h >= 14 else 1):
@@ -57,6 +62,14 @@ for h in levels:
               f'D {e["D"]:+.2f} %, nodes {c["nodes"]} steps {c["steps"]} cg {c["cg_iterations"]} '
               f'entries {c.get("matrix_entries")} balance {d["energy"]["balance_error"]:.1e}',
               flush=True)
+        ng_h = {14: 28, 10: 20}.get(h)
+        if args.ngsolve and ng_h:
+            pw, pr = run_peer(ng_h / 1000, ngsolve=True)
+            ng_rows.setdefault(ng_h, [[], None])
+            ng_rows[ng_h][0].append(pw)
+            ng_rows[ng_h][1] = pr
+            print(f'  NGSolve P2 h {ng_h} um: wall {pw:.2f} s, {pr and {k: pr.get(k) for k in pr if "err" in k}}',
+                  flush=True)
         if args.peer and h in (20, 10):
             pw, pr = run_peer(h / 1000)
             peer_walls.append(pw)
@@ -80,3 +93,6 @@ for h, e, mx, wall, c in rows:
     prev = (h, e, mx)
 for h, (pr, wall) in peer_rows.items():
     print(f'peer skfem Q1 h = {h:g} um: median wall {wall:.2f} s, result {pr}')
+for h, (walls, pr) in ng_rows.items():
+    print(f'peer NGSolve P2 h = {h:g} um: median wall {statistics.median(walls):.2f} s over '
+          f'{len(walls)}, result {pr}')
