@@ -1,4 +1,5 @@
-//! The `hotm` command line: `check`, `plan`, `run`, `stdlib`, `fmt`. The only place that prints.
+//! The `hotm` command line: `check`, `plan`, `run`, `study`, `stdlib`, `fmt`. The only place
+//! that prints.
 //!
 //! Exit codes: 0 ok (warnings allowed), 1 recipe errors (or a scene refused for memory),
 //! 2 usage errors (bad flags, an unreadable file, a malformed `--set` or `--max-memory`),
@@ -46,6 +47,67 @@ enum ScanAction {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
     },
+}
+
+#[derive(Subcommand)]
+enum StudyAction {
+    /// Run a recipe at several refinement levels: wall time, counts, metrics and their errors
+    /// (against the recipe's analytic reference, else Richardson or the finest level), and
+    /// the observed order. Level k of N scales spacing and/or step by ratio^(N-1-finer-k):
+    /// by default the recipe's resolution is the finest level and the others are coarser.
+    Convergence {
+        file: PathBuf,
+        /// Number of refinement levels (2 to 10).
+        #[arg(long, default_value_t = 3)]
+        levels: usize,
+        /// Refinement factor between levels.
+        #[arg(long, default_value_t = std::f64::consts::SQRT_2)]
+        ratio: f64,
+        /// How many levels are finer than the recipe (0: the recipe is the finest).
+        #[arg(long, default_value_t = 0)]
+        finer: usize,
+        /// What a level refines.
+        #[arg(long, value_enum, default_value_t = VaryArg::Both)]
+        vary: VaryArg,
+        /// Whether the refined band (`refine_within`) scales with the finest spacing.
+        #[arg(long, value_enum, default_value_t = BandArg::Scaled)]
+        band: BandArg,
+        /// Runs per level (the wall time reported is their median).
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
+        /// Override a top-level `let`: `--set power=200W`.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Folder for convergence.json, convergence.csv and error-vs-time.png.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print the study as JSON on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// The scene to study when the recipe has several.
+        #[arg(long)]
+        scene: Option<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Refuse the study when a level's estimated memory exceeds this (`16GB`, `800MiB`,
+        /// bytes); default: 80 % of the machine's memory.
+        #[arg(long, value_name = "SIZE")]
+        max_memory: Option<String>,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum VaryArg {
+    Both,
+    Spacing,
+    Step,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BandArg {
+    Scaled,
+    Fixed,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -119,6 +181,11 @@ enum Command {
         /// default: 80 % of the machine's memory.
         #[arg(long, value_name = "SIZE")]
         max_memory: Option<String>,
+    },
+    /// Studies over many runs of a recipe.
+    Study {
+        #[command(subcommand)]
+        action: StudyAction,
     },
     /// List what the embedded standard library offers.
     Stdlib {
@@ -199,10 +266,64 @@ fn main() -> ExitCode {
             }),
             Err(code) => code,
         },
+        Command::Study { action } => study(action),
         Command::Stdlib { json } => stdlib(json),
         Command::Fmt { files, check } => fmt(&files, check),
     };
     ExitCode::from(code)
+}
+
+/// `hotm study ...`.
+fn study(action: StudyAction) -> u8 {
+    use hotm::study::convergence::{Band, Settings, Vary};
+    match action {
+        StudyAction::Convergence {
+            file,
+            levels,
+            ratio,
+            finer,
+            vary,
+            band,
+            repeat,
+            set,
+            out,
+            json,
+            scene,
+            threads,
+            max_memory,
+        } => {
+            let overrides = match overrides(&set) {
+                Ok(o) => o,
+                Err(code) => return code,
+            };
+            let settings = Settings {
+                levels,
+                ratio,
+                finer,
+                vary: match vary {
+                    VaryArg::Both => Vary::Both,
+                    VaryArg::Spacing => Vary::Spacing,
+                    VaryArg::Step => Vary::Step,
+                },
+                band: match band {
+                    BandArg::Scaled => Band::Scaled,
+                    BandArg::Fixed => Band::Fixed,
+                },
+                repeat,
+            };
+            cli::study::convergence(&cli::study::ConvergenceArgs {
+                file: &file,
+                overrides: &overrides,
+                scene: scene.as_deref(),
+                settings,
+                out: out.as_deref(),
+                json,
+                threads,
+                max_memory: max_memory.as_deref(),
+                color: color(),
+            })
+        }
+    }
 }
 
 fn color() -> bool {

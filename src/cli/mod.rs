@@ -1,3 +1,4 @@
 //! Subcommands of the `hotm` program that need more than a few lines.
 
 pub mod run;
+pub mod study;

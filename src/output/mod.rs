@@ -1,6 +1,7 @@
 //! Files a run writes: VTU/PVD snapshots, CSV, PNG pictures, the JSON summary; all atomic.
 
 pub mod atomic;
+pub mod convergence_png;
 pub mod csv;
 pub mod melt_pool_png;
 pub mod picture;

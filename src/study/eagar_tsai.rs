@@ -229,6 +229,15 @@ impl Solution {
 }
 
 impl Solution {
+    /// Highest temperature of the quasi-steady field, K: on the surface centreline, found by
+    /// sampling 3 radii behind to 1 radius ahead of the beam centre and golden section.
+    pub fn peak_temperature_k(&self) -> f64 {
+        let r = self.inputs.radius_m;
+        maximise(|xi| self.temperature(xi, 0.0, 0.0), -3.0 * r, r)
+    }
+}
+
+impl Solution {
     /// Cooling rate behind the pool on the surface centreline (paper eq 24), K/s:
     /// `(from_k - to_k) v / (d1 - d2)` with d1, d2 where T falls through `from_k` and `to_k`
     /// behind the hottest point.

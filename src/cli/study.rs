@@ -1,0 +1,377 @@
+//! `hotm study convergence`: compile a recipe once, make its refinement levels
+//! (`study::convergence`), refuse the study before running anything when a level's memory
+//! estimate exceeds the limit, run the levels coarsest first with a progress line each on
+//! stderr, then print the table (or the JSON document) and, with `--out`, write
+//! `convergence.json`, `convergence.csv` and `error-vs-time.png` atomically.
+//!
+//! Exit codes: 0 ok, 1 recipe errors, bad study settings or memory refusal, 2 usage errors,
+//! 3 numerical failure in a level.
+
+use hotm::output::atomic::write_atomic;
+use hotm::output::convergence_png::{draw_error_vs_time, Series, PALETTE};
+use hotm::output::picture::Rgb;
+use hotm::plan::compile::memory;
+use hotm::study::convergence::{
+    estimate_level, levels, run_level, value, Band, Metric, ReferenceSource, Settings, Study, Vary,
+};
+use hotm::{FsWorld, Override};
+use std::path::Path;
+
+/// Arguments of `hotm study convergence`.
+pub struct ConvergenceArgs<'a> {
+    pub file: &'a Path,
+    pub overrides: &'a [Override],
+    pub scene: Option<&'a str>,
+    pub settings: Settings,
+    pub out: Option<&'a Path>,
+    pub json: bool,
+    pub threads: Option<usize>,
+    pub max_memory: Option<&'a str>,
+    pub color: bool,
+}
+
+/// Run the study; returns the exit code.
+pub fn convergence(args: &ConvergenceArgs) -> u8 {
+    let limit = match args.max_memory {
+        Some(text) => match memory::parse_size(text) {
+            Some(bytes) => Some(bytes),
+            None => {
+                eprintln!("error: `--max-memory {text}`: expected a size such as `16GB`, `800MiB` or a number of bytes");
+                return 2;
+            }
+        },
+        None => memory::default_limit_bytes(),
+    };
+    let compiled = match hotm::compile_file(&FsWorld, args.file, args.overrides, args.scene) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    eprint!(
+        "{}",
+        hotm::render(&compiled.diagnostics, &compiled.sources, args.color)
+    );
+    let Some(base) = compiled.plan else {
+        return 1;
+    };
+    let settings = args.settings;
+    let level_plans = match levels(&base, &settings) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error[study::settings]: {e}");
+            eprintln!("  help: {}", e.help());
+            return 1;
+        }
+    };
+    // Every level is estimated before any runs: a study that cannot finish is refused at
+    // once, not after an hour of coarse levels.
+    let mut too_big = Vec::new();
+    for level in &level_plans {
+        match estimate_level(level, limit) {
+            Ok(e) => {
+                if let Some(l) = limit.filter(|&l| e.memory_bytes > l) {
+                    too_big.push(format!(
+                        "level {} (finest {:.1} um): estimated {} ({} nodes, {} material points), limit {}",
+                        level.index,
+                        level.plan.resolution.finest_m * 1e6,
+                        memory::format_bytes(e.memory_bytes),
+                        e.nodes,
+                        e.material_points,
+                        memory::format_bytes(l)
+                    ));
+                }
+            }
+            Err(e) => {
+                eprintln!("error[kernel::discretization]: {e}");
+                eprintln!("  help: {}", e.help());
+                return 1;
+            }
+        }
+    }
+    if !too_big.is_empty() {
+        eprintln!(
+            "error[run::memory_limit]: {} of {} levels would not fit in memory; nothing was run",
+            too_big.len(),
+            level_plans.len()
+        );
+        for line in &too_big {
+            eprintln!("  {line}");
+        }
+        eprintln!("  help: use fewer finer levels (`--finer`), a smaller `--ratio`, or raise `--max-memory`");
+        return 1;
+    }
+    let pool = match rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+    {
+        Ok(pool) => pool,
+        Err(e) => {
+            eprintln!("error: cannot start the thread pool: {e}");
+            return 2;
+        }
+    };
+    let n = level_plans.len();
+    eprintln!(
+        "study convergence of {} ({}): {} levels, {} refined by {:.3} per level, {} run{} each",
+        base.scene,
+        args.file.display(),
+        n,
+        match settings.vary {
+            Vary::Both => "spacing and step",
+            Vary::Spacing => "spacing",
+            Vary::Step => "step",
+        },
+        settings.ratio,
+        settings.repeat,
+        if settings.repeat == 1 { "" } else { "s" }
+    );
+    let mut runs = Vec::with_capacity(n);
+    for level in &level_plans {
+        eprint!(
+            "level {}/{}: finest {:.1} um, band {:.1} um, travel {:.3} radii ... ",
+            level.index + 1,
+            n,
+            level.plan.resolution.finest_m * 1e6,
+            level.plan.resolution.refine_within_m * 1e6,
+            level.plan.time.max_travel_per_step_radii
+        );
+        let run = match pool.install(|| run_level(level, settings.repeat)) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!();
+                eprintln!("error[kernel::numerical]: {e}");
+                eprintln!("  help: {}", e.help());
+                return 3;
+            }
+        };
+        eprintln!(
+            "{:.2} s, {} nodes, {} steps",
+            run.wall_time_s, run.counts.nodes, run.counts.steps
+        );
+        runs.push(run);
+    }
+    let study = match Study::new(&base, settings, runs) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error[study::reference]: {e}");
+            eprintln!("  help: {}", e.help());
+            return 1;
+        }
+    };
+    let document = study.to_json();
+    let json_text = match serde_json::to_string_pretty(&document) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: cannot write JSON: {e}");
+            return 2;
+        }
+    };
+    if let Some(out) = args.out {
+        if let Err(e) = write_outputs(&study, &json_text, args.file, out) {
+            eprintln!("error: {e}");
+            return 2;
+        }
+        eprintln!(
+            "wrote {}",
+            ["convergence.json", "convergence.csv", "error-vs-time.png"]
+                .map(|f| out.join(f).display().to_string())
+                .join(", ")
+        );
+    }
+    if args.json {
+        println!("{json_text}");
+    } else {
+        print!("{}", table(&study, args.file));
+    }
+    0
+}
+
+fn write_outputs(study: &Study, json_text: &str, file: &Path, out: &Path) -> Result<(), String> {
+    for (name, bytes) in [
+        ("convergence.json", json_text.as_bytes()),
+        ("convergence.csv", study.to_csv().as_bytes()),
+    ] {
+        write_atomic(&out.join(name), bytes)
+            .map_err(|e| format!("cannot write {}: {e}", out.join(name).display()))?;
+    }
+    let canvas = draw_error_vs_time(&series(study), &title(study), &subtitle(study, file))
+        .map_err(|e| format!("cannot draw error-vs-time.png: {e}"))?;
+    canvas
+        .write_png(&out.join("error-vs-time.png"))
+        .map_err(|e| e.to_string())
+}
+
+/// The largest error of each level as a wide pale band under one line per metric, in %.
+fn series(study: &Study) -> Vec<Series> {
+    let largest: Vec<[f64; 2]> = study
+        .runs
+        .iter()
+        .zip(&study.analysis.max_error)
+        .filter_map(|(r, e)| e.map(|e| [r.wall_time_s, 100.0 * e]))
+        .collect();
+    let mut out = vec![Series {
+        label: "largest".into(),
+        colour: Rgb(190, 190, 190),
+        points: largest,
+        width_px: 9.0,
+    }];
+    out.extend(
+        study
+            .error_series()
+            .into_iter()
+            .enumerate()
+            .map(|(i, (metric, points))| Series {
+                label: metric.label().to_string(),
+                colour: PALETTE[i % PALETTE.len()],
+                points: points.iter().map(|p| [p[0], 100.0 * p[1]]).collect(),
+                width_px: 2.5,
+            }),
+    );
+    out
+}
+
+fn title(study: &Study) -> String {
+    format!("{}: error against wall time", study.scene)
+}
+
+fn subtitle(study: &Study, file: &Path) -> String {
+    let against = if study.analytic {
+        "against the analytic Eagar-Tsai solution"
+    } else if study
+        .analysis
+        .references
+        .iter()
+        .any(|r| r.source == ReferenceSource::Richardson)
+    {
+        "against Richardson extrapolation where consistent, else the finest level"
+    } else {
+        "against the finest level"
+    };
+    format!(
+        "{}\n{} levels, {} refined by {:.3} per level; errors {against}",
+        file.display(),
+        study.runs.len(),
+        vary_name(study.settings.vary),
+        study.settings.ratio
+    )
+}
+
+fn vary_name(v: Vary) -> &'static str {
+    match v {
+        Vary::Both => "spacing and step",
+        Vary::Spacing => "spacing",
+        Vary::Step => "step",
+    }
+}
+
+/// Value in display units: um for lengths, K for temperatures, K/s for cooling rates.
+fn display(metric: Metric, v: f64) -> String {
+    match metric {
+        Metric::Length | Metric::Width | Metric::Depth => format!("{:.2}", v * 1e6),
+        Metric::CoolingRate => format!("{v:.3e}"),
+        Metric::PeakTemperature => format!("{v:.1}"),
+    }
+}
+
+fn unit(metric: Metric) -> &'static str {
+    match metric {
+        Metric::Length | Metric::Width | Metric::Depth => "um",
+        Metric::CoolingRate => "K/s",
+        Metric::PeakTemperature => "K",
+    }
+}
+
+/// The readable table.
+fn table(study: &Study, file: &Path) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "convergence of {} ({}): {} refined by {:.3} per level, band {}",
+        study.scene,
+        file.display(),
+        vary_name(study.settings.vary),
+        study.settings.ratio,
+        match study.settings.band {
+            Band::Scaled => "scaled with the spacing",
+            Band::Fixed => "fixed",
+        }
+    );
+    let metrics: Vec<Metric> = study.analysis.references.iter().map(|r| r.metric).collect();
+    let _ = write!(
+        s,
+        "{:>5} {:>8} {:>8} {:>7} {:>9} {:>8} {:>9} {:>6} {:>8}",
+        "level", "finest", "band", "travel", "step", "nodes", "points", "steps", "wall"
+    );
+    for m in &metrics {
+        let _ = write!(s, " {:>22}", format!("{} {} (err %)", m.label(), unit(*m)));
+    }
+    let _ = writeln!(s, " {:>9}", "max err %");
+    let _ = write!(
+        s,
+        "{:>5} {:>8} {:>8} {:>7} {:>9} {:>8} {:>9} {:>6} {:>8}",
+        "", "um", "um", "radii", "us", "", "", "", "s"
+    );
+    let _ = writeln!(s);
+    for (k, r) in study.runs.iter().enumerate() {
+        let _ = write!(
+            s,
+            "{:>5} {:>8.2} {:>8.2} {:>7.3} {:>9.2} {:>8} {:>9} {:>6} {:>8.2}",
+            r.index,
+            r.spacing_m * 1e6,
+            r.refine_within_m * 1e6,
+            r.max_travel_per_step_radii,
+            r.step_s * 1e6,
+            r.counts.nodes,
+            r.counts.material_points,
+            r.counts.steps,
+            r.wall_time_s
+        );
+        for m in &metrics {
+            let v = value(r, *m).map_or("-".to_string(), |v| display(*m, v));
+            let e = study
+                .error(k, *m)
+                .map_or("ref".to_string(), |e| format!("{:+.2}", 100.0 * e));
+            let _ = write!(s, " {:>22}", format!("{v} ({e})"));
+        }
+        let max =
+            study.analysis.max_error[k].map_or("-".to_string(), |e| format!("{:.2}", 100.0 * e));
+        let _ = writeln!(s, " {max:>9}");
+    }
+    let _ = writeln!(s, "reference:");
+    for r in &study.analysis.references {
+        let source = match r.source {
+            ReferenceSource::EagarTsai => "Eagar-Tsai (analytic)".to_string(),
+            ReferenceSource::Richardson => format!(
+                "Richardson extrapolation of the three finest levels, order {:.2}",
+                r.order.unwrap_or(f64::NAN)
+            ),
+            ReferenceSource::FinestLevel => {
+                "the finest level (no consistent order for extrapolation)".to_string()
+            }
+        };
+        let _ = writeln!(
+            s,
+            "  {:<14} {} {}  {source}",
+            r.metric.label(),
+            display(r.metric, r.value),
+            unit(r.metric)
+        );
+    }
+    let orders: Vec<String> = study
+        .analysis
+        .observed_order
+        .iter()
+        .map(|(m, o)| {
+            format!(
+                "{} {}",
+                m.label(),
+                o.map_or("-".to_string(), |o| format!("{o:.2}"))
+            )
+        })
+        .collect();
+    let _ = writeln!(s, "observed order: {}", orders.join(", "));
+    s
+}
