@@ -1,0 +1,253 @@
+//! `hotm study convergence` end to end: a reduced Eagar-Tsai convergence (three levels, the
+//! recipe's 20 um the finest, coarsest 40 um; about 5 s on one thread) whose melt-pool errors
+//! against the analytic reference must fall from level to level; the JSON document's shape;
+//! the files in `--out` (the PNG decoded); a recipe without a reference measured against its
+//! finest level; bad settings and memory refusal exit 1 before anything runs.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn hotm() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hotm"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hotm-study-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn eagar_tsai_errors_fall_with_refinement_and_the_files_are_written() {
+    let out_dir = temp_dir("et");
+    let out = hotm()
+        .args([
+            "study",
+            "convergence",
+            "recipes/verify/eagar-tsai.amr",
+            "--levels",
+            "3",
+            "--threads",
+            "1",
+            "--json",
+            "--out",
+        ])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    // One progress line per level on stderr.
+    assert_eq!(stderr.matches("level ").count(), 3, "{stderr}");
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["reference"]["kind"], "eagar_tsai");
+    let levels = doc["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 3);
+    for level in levels {
+        for key in [
+            "spacing_m",
+            "step_s",
+            "wall_time_s",
+            "metrics",
+            "errors",
+            "max_error",
+        ] {
+            assert!(level.get(key).is_some(), "level lacks {key}: {level}");
+        }
+        assert!(f(&level["wall_time_s"]) > 0.0);
+        for key in ["nodes", "material_points", "steps"] {
+            assert!(level["counts"][key].as_u64().unwrap() > 0, "counts.{key}");
+        }
+        // max_error is the largest |error| of the level.
+        let errors = level["errors"].as_object().unwrap();
+        let largest = errors
+            .values()
+            .map(|e| f(e).abs())
+            .fold(0.0f64, f64::max);
+        assert!((f(&level["max_error"]) - largest).abs() < 1e-15);
+    }
+    // Coarsest first; spacing and step refined together by sqrt 2; the finest level is the
+    // recipe's own 20 um and 0.6 spot radii (85 um spot at 0.4 m/s: 127.5 us).
+    let spacing: Vec<f64> = levels.iter().map(|l| f(&l["spacing_m"])).collect();
+    let step: Vec<f64> = levels.iter().map(|l| f(&l["step_s"])).collect();
+    assert!((spacing[2] - 20e-6).abs() < 1e-12, "{spacing:?}");
+    assert!((step[2] - 127.5e-6).abs() < 1e-9, "{step:?}");
+    for k in 0..2 {
+        let r = spacing[k] / spacing[k + 1];
+        assert!((r - 2f64.sqrt()).abs() < 1e-9, "spacing ratio {r}");
+        assert!((step[k] / step[k + 1] - r).abs() < 1e-9, "step ratio");
+    }
+    // The reference is the quasi-steady Eagar-Tsai solution (src/study/eagar_tsai.rs, equal
+    // to the FE peers' independent integration, shared/peers/fem/et_ref.py): L 186.918,
+    // W 129.543, D 28.980 um.
+    let reference = &doc["reference"]["metrics"];
+    assert!((f(&reference["length"]["value"]) - 186.918e-6).abs() < 0.01e-6);
+    assert!((f(&reference["width"]["value"]) - 129.543e-6).abs() < 0.01e-6);
+    assert!((f(&reference["depth"]["value"]) - 28.980e-6).abs() < 0.01e-6);
+    // The largest melt-pool error (length, width, depth) falls strictly from each level to
+    // the next finer one, and the finest is within the 3 % verification goal.
+    let pool_error: Vec<f64> = levels
+        .iter()
+        .map(|l| {
+            ["length", "width", "depth"]
+                .iter()
+                .map(|m| f(&l["errors"][m]).abs())
+                .fold(0.0f64, f64::max)
+        })
+        .collect();
+    assert!(
+        pool_error[0] > pool_error[1] && pool_error[1] > pool_error[2],
+        "melt-pool errors do not fall: {pool_error:?}"
+    );
+    assert!(pool_error[2] < 0.03, "{pool_error:?}");
+    // The errors match the metrics: recomputed from the values.
+    let length = f(&levels[0]["metrics"]["length_m"]);
+    let expected = length / f(&reference["length"]["value"]) - 1.0;
+    assert!((f(&levels[0]["errors"]["length"]) - expected).abs() < 1e-12);
+    assert!(doc["observed_order"]["length"].is_number());
+
+    // Files.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("convergence.json")).unwrap())
+            .unwrap();
+    assert_eq!(json, doc);
+    let csv = std::fs::read_to_string(out_dir.join("convergence.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 4, "{csv}");
+    assert!(lines[0].starts_with("level,spacing_m,"), "{}", lines[0]);
+    assert!(lines[0].contains("error_length") && lines[0].ends_with("max_error"));
+    let (width, height) = png_size(&out_dir.join("error-vs-time.png"));
+    assert_eq!((width, height), (1200, 760));
+    std::fs::remove_dir_all(&out_dir).unwrap();
+}
+
+/// Decode a PNG fully and return its size.
+fn png_size(path: &Path) -> (u32, u32) {
+    let file = std::fs::File::open(path).unwrap();
+    let decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buffer = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buffer).unwrap();
+    // Not blank: some pixels are not white.
+    assert!(buffer[..info.buffer_size()].iter().any(|&b| b < 128));
+    (info.width, info.height)
+}
+
+/// The verification recipe without its `reference` line and at 40 um (so the levels are
+/// 80, 57 and 40 um: fast).
+fn recipe_without_reference(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string("recipes/verify/eagar-tsai.amr").unwrap();
+    assert!(text.contains("reference = eagar_tsai"));
+    assert!(text.contains("finest = radius / 4.25"));
+    let text = text
+        .replace("reference = eagar_tsai", "")
+        .replace("finest = radius / 4.25", "finest = radius / 2.125");
+    let path = dir.join("no-reference.amr");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn without_a_reference_errors_are_against_the_finest_level() {
+    let dir = temp_dir("noref");
+    let recipe = recipe_without_reference(&dir);
+    let out = hotm()
+        .args(["study", "convergence"])
+        .arg(&recipe)
+        .args(["--levels", "3", "--threads", "1", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["reference"]["kind"], "finest_level");
+    let levels = doc["levels"].as_array().unwrap();
+    let finest = &levels[2];
+    for (name, reference) in doc["reference"]["metrics"].as_object().unwrap() {
+        let key = reference["key"].as_str().unwrap();
+        let value = f(&reference["value"]);
+        match reference["source"].as_str().unwrap() {
+            // Against the finest level: its value, and no error for the finest level itself.
+            "finest_level" => {
+                assert_eq!(value, f(&finest["metrics"][key]), "{name}");
+                assert!(finest["errors"][name].is_null(), "{name}");
+                let coarse = f(&levels[0]["metrics"][key]);
+                let expected = (coarse - value)
+                    / if name == "peak_temperature" {
+                        value - 293.0
+                    } else {
+                        value
+                    };
+                assert!(
+                    (f(&levels[0]["errors"][name]) - expected).abs() < 1e-12,
+                    "{name}"
+                );
+            }
+            // Extrapolated: only with an order in the consistent range.
+            "richardson" => {
+                let order = f(&reference["order"]);
+                assert!((0.5..=4.0).contains(&order), "{name}: {order}");
+                assert!(finest["errors"][name].is_number(), "{name}");
+            }
+            other => panic!("{name}: unexpected reference source {other}"),
+        }
+    }
+    // The table (no --json) names the reference.
+    let out = hotm()
+        .args(["study", "convergence"])
+        .arg(&recipe)
+        .args(["--levels", "2", "--threads", "1"])
+        .output()
+        .unwrap();
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{table}");
+    assert!(table.contains("the finest level"), "{table}");
+    assert!(table.contains("observed order"), "{table}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_levels_and_memory_refusal_exit_1_before_running() {
+    let out = hotm()
+        .args([
+            "study",
+            "convergence",
+            "recipes/verify/eagar-tsai.amr",
+            "--levels",
+            "0",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("--levels 0"), "{stderr}");
+    assert!(stderr.contains("2 to 10 levels"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+
+    let out = hotm()
+        .args([
+            "study",
+            "convergence",
+            "recipes/verify/eagar-tsai.amr",
+            "--finer",
+            "2",
+            "--max-memory",
+            "20MB",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("nothing was run"), "{stderr}");
+    assert!(!stderr.contains("level 1/3"), "no level ran: {stderr}");
+    assert!(out.stdout.is_empty());
+}
