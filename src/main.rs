@@ -69,8 +69,9 @@ enum StudyAction {
         /// What a level refines.
         #[arg(long, value_enum, default_value_t = VaryArg::Both)]
         vary: VaryArg,
-        /// Whether the refined band (`refine_within`) scales with the finest spacing.
-        #[arg(long, value_enum, default_value_t = BandArg::Scaled)]
+        /// Whether the refined band (`refine_within`) stays as the recipe has it (a physical
+        /// region around the pool) or scales with the finest spacing (similar levels).
+        #[arg(long, value_enum, default_value_t = BandArg::Fixed)]
         band: BandArg,
         /// Runs per level (the wall time reported is their median).
         #[arg(long, default_value_t = 1)]
@@ -106,8 +107,8 @@ enum VaryArg {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum BandArg {
-    Scaled,
     Fixed,
+    Scaled,
 }
 
 #[derive(Clone, Copy, ValueEnum)]

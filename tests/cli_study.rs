@@ -65,10 +65,7 @@ fn eagar_tsai_errors_fall_with_refinement_and_the_files_are_written() {
         }
         // max_error is the largest |error| of the level.
         let errors = level["errors"].as_object().unwrap();
-        let largest = errors
-            .values()
-            .map(|e| f(e).abs())
-            .fold(0.0f64, f64::max);
+        let largest = errors.values().map(|e| f(e).abs()).fold(0.0f64, f64::max);
         assert!((f(&level["max_error"]) - largest).abs() < 1e-15);
     }
     // Coarsest first; spacing and step refined together by sqrt 2; the finest level is the

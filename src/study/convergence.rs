@@ -5,9 +5,10 @@
 //! `ratio^(n - 1 - finer - k)`: with `finer = 0` the recipe's own resolution is the finest
 //! level and every other level is coarser (cheaper), so a study never runs longer per level
 //! than the recipe itself unless asked (`finer` levels finer than the recipe). What "refined"
-//! means (`Vary`): the finest node spacing (`resolution.finest_m`, and `refine_within_m` when
-//! the band scales with it: `Band::Scaled`, the default, keeps the refined region
-//! geometrically similar), the thermal step (`time.max_travel_per_step_radii`, or
+//! means (`Vary`): the finest node spacing (`resolution.finest_m`; the refined band
+//! `refine_within_m` is a physical region that should hold the pool, so by default it stays
+//! as the recipe has it, `Band::Fixed`; `Band::Scaled` scales it with the spacing for
+//! geometrically similar levels), the thermal step (`time.max_travel_per_step_radii`, or
 //! `fixed_step_s` when the plan forces one, and `max_step_s` when set), or both together.
 //! The coarsest spacing and the domain stay as the recipe has them (the coarsest spacing is
 //! raised to the finest when a coarse level would exceed it).
@@ -90,7 +91,7 @@ impl Default for Settings {
             ratio: std::f64::consts::SQRT_2,
             finer: 0,
             vary: Vary::Both,
-            band: Band::Scaled,
+            band: Band::Fixed,
             repeat: 1,
         }
     }
