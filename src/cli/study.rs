@@ -12,7 +12,8 @@ use hotm::output::convergence_png::{draw_error_vs_time, Series, PALETTE};
 use hotm::output::picture::Rgb;
 use hotm::plan::compile::memory;
 use hotm::study::convergence::{
-    estimate_level, levels, run_level, value, Band, Metric, ReferenceSource, Settings, Study, Vary,
+    analytic_reference, estimate_level, levels, run_level, value, Band, Metric, ReferenceSource,
+    Settings, Study, Vary,
 };
 use hotm::{FsWorld, Override};
 use std::path::Path;
@@ -61,6 +62,14 @@ pub fn convergence(args: &ConvergenceArgs) -> u8 {
         Ok(l) => l,
         Err(e) => {
             eprintln!("error[study::settings]: {e}");
+            eprintln!("  help: {}", e.help());
+            return 1;
+        }
+    };
+    let analytic = match analytic_reference(&base) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("error[study::reference]: {e}");
             eprintln!("  help: {}", e.help());
             return 1;
         }
@@ -152,14 +161,7 @@ pub fn convergence(args: &ConvergenceArgs) -> u8 {
         );
         runs.push(run);
     }
-    let study = match Study::new(&base, settings, runs) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error[study::reference]: {e}");
-            eprintln!("  help: {}", e.help());
-            return 1;
-        }
-    };
+    let study = Study::new(&base, settings, runs, analytic.as_ref());
     let document = study.to_json();
     let json_text = match serde_json::to_string_pretty(&document) {
         Ok(t) => t,

@@ -512,7 +512,8 @@ pub fn analytic_reference(plan: &Plan) -> Result<Option<Metrics>, StudyError> {
 /// Errors and orders of a study.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Analysis {
-    /// Per metric measured by every level.
+    /// Per metric measured by every level (a metric some level lacks, e.g. no melt pool at
+    /// a coarse level, is left out of the study).
     pub references: Vec<MetricReference>,
     /// Per level, per metric: the relative error (None where the level is the reference).
     pub errors: Vec<Vec<(Metric, Option<f64>)>>,
@@ -715,22 +716,27 @@ pub struct Study {
 }
 
 impl Study {
-    /// Analyse finished runs.
-    pub fn new(base: &Plan, settings: Settings, runs: Vec<LevelRun>) -> Result<Study, StudyError> {
-        let analytic = analytic_reference(base)?;
+    /// Analyse finished runs; `analytic` from [`analytic_reference`] (computed before the
+    /// runs, so a reference that cannot be computed stops the study before it costs anything).
+    pub fn new(
+        base: &Plan,
+        settings: Settings,
+        runs: Vec<LevelRun>,
+        analytic: Option<&Metrics>,
+    ) -> Study {
         let analysis = analyse(
             &runs,
             settings.ratio,
-            analytic.as_ref(),
+            analytic,
             base.domain.initial_temperature_k,
         );
-        Ok(Study {
+        Study {
             scene: base.scene.clone(),
             settings,
             runs,
             analysis,
             analytic: analytic.is_some(),
-        })
+        }
     }
 
     /// The JSON document: `levels` (each with `spacing_m`, `step_s`, `wall_time_s`,
