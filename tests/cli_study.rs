@@ -2,7 +2,8 @@
 //! recipe's 20 um the finest, coarsest 40 um; about 5 s on one thread) whose melt-pool errors
 //! against the analytic reference must fall from level to level; the JSON document's shape;
 //! the files in `--out` (the PNG decoded); a recipe without a reference measured against its
-//! finest level; bad settings and memory refusal exit 1 before anything runs.
+//! finest level; bad settings and memory refusal exit 1 before anything runs; the levels'
+//! plans scale what `--vary` and `--band` say.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -247,4 +248,56 @@ fn bad_levels_and_memory_refusal_exit_1_before_running() {
     assert!(stderr.contains("nothing was run"), "{stderr}");
     assert!(!stderr.contains("level 1/3"), "no level ran: {stderr}");
     assert!(out.stdout.is_empty());
+}
+
+/// The levels scale what `vary` and `band` say, and nothing else, on the compiled plan.
+#[test]
+fn levels_scale_the_plan_as_asked() {
+    use hotm::study::convergence::{levels, Band, Settings, Vary};
+    let compiled =
+        hotm::compile_file(&hotm::FsWorld, "recipes/verify/eagar-tsai.amr", &[], None).unwrap();
+    let mut base = compiled.plan.unwrap();
+    let (h, band, travel) = (
+        base.resolution.finest_m,
+        base.resolution.refine_within_m,
+        base.time.max_travel_per_step_radii,
+    );
+    let settings = |vary, band, finer| Settings {
+        levels: 3,
+        ratio: 2.0,
+        finer,
+        vary,
+        band,
+        repeat: 1,
+    };
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    // Both, band fixed, recipe the finest: 4h, 2h, h; step likewise; band unchanged.
+    let l = levels(&base, &settings(Vary::Both, Band::Fixed, 0)).unwrap();
+    for (k, factor) in [4.0, 2.0, 1.0].into_iter().enumerate() {
+        let p = &l[k].plan;
+        assert!(close(p.resolution.finest_m, factor * h), "level {k}");
+        assert!(close(p.time.max_travel_per_step_radii, factor * travel));
+        assert!(close(p.resolution.refine_within_m, band));
+        assert_eq!(p.domain, base.domain);
+        assert_eq!(p.scan, base.scan);
+    }
+    // Each level has its own size estimate: the coarsest the smallest.
+    assert!(l[0].plan.estimate.nodes < l[2].plan.estimate.nodes);
+    // Spacing alone, band scaled, one level finer than the recipe: 2h, h, h/2.
+    let l = levels(&base, &settings(Vary::Spacing, Band::Scaled, 1)).unwrap();
+    for (k, factor) in [2.0, 1.0, 0.5].into_iter().enumerate() {
+        let p = &l[k].plan;
+        assert!(close(p.resolution.finest_m, factor * h));
+        assert!(close(p.resolution.refine_within_m, factor * band));
+        assert!(close(p.time.max_travel_per_step_radii, travel));
+    }
+    // Step alone with a forced step: the forced step scales, the spacing does not.
+    base.time.fixed_step_s = Some(1e-4);
+    let l = levels(&base, &settings(Vary::Step, Band::Fixed, 0)).unwrap();
+    for (k, factor) in [4.0, 2.0, 1.0].into_iter().enumerate() {
+        let p = &l[k].plan;
+        assert!(close(p.time.fixed_step_s.unwrap(), factor * 1e-4));
+        assert!(close(p.resolution.finest_m, h));
+        assert!(close(l[k].nominal_step_s().unwrap(), factor * 1e-4));
+    }
 }
