@@ -60,8 +60,8 @@ enum StudyAction {
         /// Number of refinement levels (2 to 10).
         #[arg(long, default_value_t = 3)]
         levels: usize,
-        /// Refinement factor between levels.
-        #[arg(long, default_value_t = std::f64::consts::SQRT_2)]
+        /// Refinement factor between levels (default sqrt 2).
+        #[arg(long, default_value_t = std::f64::consts::SQRT_2, hide_default_value = true)]
         ratio: f64,
         /// How many levels are finer than the recipe (0: the recipe is the finest).
         #[arg(long, default_value_t = 0)]

@@ -238,7 +238,7 @@ mod tests {
             points: vec![[0.5, 8.0], [1.0, 2.0], [3.0, 0.5]],
             width_px: 2.5,
         };
-        let c = draw_error_vs_time(&[s.clone()], "t", "s").unwrap();
+        let c = draw_error_vs_time(std::slice::from_ref(&s), "t", "s").unwrap();
         assert_eq!((c.width, c.height), (WIDTH_PX, HEIGHT_PX));
         let empty = Series {
             points: vec![[1.0, 0.0]],
