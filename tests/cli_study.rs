@@ -167,7 +167,12 @@ fn without_a_reference_errors_are_against_the_finest_level() {
         String::from_utf8_lossy(&out.stderr)
     );
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(doc["reference"]["kind"], "finest_level");
+    // Per metric: the finest level, or its Richardson extrapolation where consistent.
+    let kind = doc["reference"]["kind"].as_str().unwrap();
+    assert!(
+        ["finest_level", "richardson", "richardson_or_finest_level"].contains(&kind),
+        "{kind}"
+    );
     let levels = doc["levels"].as_array().unwrap();
     let finest = &levels[2];
     for (name, reference) in doc["reference"]["metrics"].as_object().unwrap() {

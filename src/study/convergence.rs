@@ -797,12 +797,27 @@ impl Study {
             "finer": self.settings.finer,
             "repeat": self.settings.repeat,
             "reference": {
-                "kind": if self.analytic { "eagar_tsai" } else { "finest_level" },
+                "kind": self.reference_kind(),
                 "metrics": Value::Object(reference),
             },
             "levels": levels,
             "observed_order": by_metric(&self.analysis.observed_order),
         })
+    }
+
+    /// `eagar_tsai` with an analytic reference; else `finest_level` or `richardson` when
+    /// every metric has that source, `richardson_or_finest_level` when they differ.
+    pub fn reference_kind(&self) -> &'static str {
+        let sources = || self.analysis.references.iter().map(|r| r.source);
+        if self.analytic {
+            "eagar_tsai"
+        } else if sources().all(|s| s == ReferenceSource::Richardson) {
+            "richardson"
+        } else if sources().all(|s| s == ReferenceSource::FinestLevel) {
+            "finest_level"
+        } else {
+            "richardson_or_finest_level"
+        }
     }
 
     /// CSV: one row per level (SI units; errors relative, empty where undefined).
