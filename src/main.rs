@@ -55,6 +55,7 @@ enum StudyAction {
     /// (against the recipe's analytic reference, else Richardson or the finest level), and
     /// the observed order. Level k of N scales spacing and/or step by ratio^(N-1-finer-k):
     /// by default the recipe's resolution is the finest level and the others are coarser.
+    /// FILE is a recipe or a plan JSON (`hotm plan --json`).
     Convergence {
         file: PathBuf,
         /// Number of refinement levels (2 to 10).

@@ -204,10 +204,20 @@ fn without_a_reference_errors_are_against_the_finest_level() {
             other => panic!("{name}: unexpected reference source {other}"),
         }
     }
-    // The table (no --json) names the reference.
+    // The same scene as a plan JSON (`hotm plan --json`); the table (no --json) names the
+    // reference.
+    let plan = hotm()
+        .arg("plan")
+        .arg(&recipe)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_eq!(plan.status.code(), Some(0));
+    let plan_path = dir.join("plan.json");
+    std::fs::write(&plan_path, &plan.stdout).unwrap();
     let out = hotm()
         .args(["study", "convergence"])
-        .arg(&recipe)
+        .arg(&plan_path)
         .args(["--levels", "2", "--threads", "1"])
         .output()
         .unwrap();
@@ -235,6 +245,20 @@ fn bad_levels_and_memory_refusal_exit_1_before_running() {
     assert!(stderr.contains("--levels 0"), "{stderr}");
     assert!(stderr.contains("2 to 10 levels"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
+
+    // A file that is not a plan.
+    let dir = temp_dir("bad");
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{}").unwrap();
+    let out = hotm()
+        .args(["study", "convergence"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("is not a hotm plan"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
 
     let out = hotm()
         .args([

@@ -1,4 +1,4 @@
-//! `hotm study convergence`: compile a recipe once, make its refinement levels
+//! `hotm study convergence`: compile a recipe once (or read a plan JSON), make its refinement levels
 //! (`study::convergence`), refuse the study before running anything when a level's memory
 //! estimate exceeds the limit, run the levels coarsest first with a progress line each on
 //! stderr, then print the table (or the JSON document) and, with `--out`, write
@@ -43,19 +43,9 @@ pub fn convergence(args: &ConvergenceArgs) -> u8 {
         },
         None => memory::default_limit_bytes(),
     };
-    let compiled = match hotm::compile_file(&FsWorld, args.file, args.overrides, args.scene) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return 2;
-        }
-    };
-    eprint!(
-        "{}",
-        hotm::render(&compiled.diagnostics, &compiled.sources, args.color)
-    );
-    let Some(base) = compiled.plan else {
-        return 1;
+    let base = match load_plan(args) {
+        Ok(plan) => plan,
+        Err(code) => return code,
     };
     let settings = args.settings;
     let level_plans = match levels(&base, &settings) {
@@ -188,6 +178,38 @@ pub fn convergence(args: &ConvergenceArgs) -> u8 {
         print!("{}", table(&study, args.file));
     }
     0
+}
+
+/// A plan from a `.json` file (as `hotm plan --json` writes), or compiled from a recipe
+/// (diagnostics printed).
+fn load_plan(args: &ConvergenceArgs) -> Result<hotm::Plan, u8> {
+    if args.file.extension().is_some_and(|e| e == "json") {
+        if !args.overrides.is_empty() {
+            eprintln!("error: `--set` applies to recipes; a plan file has no `let`s to override");
+            return Err(2);
+        }
+        let text = std::fs::read_to_string(args.file).map_err(|e| {
+            eprintln!("error: cannot read {}: {e}", args.file.display());
+            2u8
+        })?;
+        return serde_json::from_str::<hotm::Plan>(&text).map_err(|e| {
+            eprintln!(
+                "error[plan::invalid]: {} is not a hotm plan: {e}",
+                args.file.display()
+            );
+            1u8
+        });
+    }
+    let compiled =
+        hotm::compile_file(&FsWorld, args.file, args.overrides, args.scene).map_err(|e| {
+            eprintln!("error: {e}");
+            2u8
+        })?;
+    eprint!(
+        "{}",
+        hotm::render(&compiled.diagnostics, &compiled.sources, args.color)
+    );
+    compiled.plan.ok_or(1)
 }
 
 fn write_outputs(study: &Study, json_text: &str, file: &Path, out: &Path) -> Result<(), String> {
