@@ -393,6 +393,9 @@ pub struct LevelRun {
     pub max_travel_per_step_radii: f64,
     /// Nominal step (see [`nominal_step_s`]), else the mean accepted step, s.
     pub step_s: f64,
+    /// Mean accepted step (simulated time / steps), s: smaller than `step_s` when other
+    /// bounds (the temperature change per step) limit the steps.
+    pub mean_step_s: f64,
     /// Median wall time of the runs (discretization build and time loop; the recipe is
     /// compiled once for all levels), s.
     pub wall_time_s: f64,
@@ -432,6 +435,7 @@ pub fn run_level(level: &Level, repeat: usize) -> Result<LevelRun, StudyError> {
         refine_within_m: level.plan.resolution.refine_within_m,
         max_travel_per_step_radii: level.plan.time.max_travel_per_step_radii,
         step_s: level.nominal_step_s().unwrap_or(mean_step),
+        mean_step_s: mean_step,
         wall_time_s: median(&walls),
         wall_times_s: walls,
         counts: LevelCounts {
@@ -766,6 +770,7 @@ impl Study {
                     "refine_within_m": r.refine_within_m,
                     "max_travel_per_step_radii": r.max_travel_per_step_radii,
                     "step_s": r.step_s,
+                    "mean_step_s": r.mean_step_s,
                     "wall_time_s": r.wall_time_s,
                     "wall_times_s": r.wall_times_s,
                     "counts": r.counts,
@@ -825,7 +830,7 @@ impl Study {
         use std::fmt::Write;
         let metrics: Vec<Metric> = self.analysis.references.iter().map(|r| r.metric).collect();
         let mut s = String::from(
-            "level,spacing_m,refine_within_m,max_travel_per_step_radii,step_s,wall_time_s,nodes,material_points,steps",
+            "level,spacing_m,refine_within_m,max_travel_per_step_radii,step_s,mean_step_s,wall_time_s,nodes,material_points,steps",
         );
         for m in &metrics {
             let _ = write!(s, ",{},error_{}", m.key(), m.name());
@@ -835,12 +840,13 @@ impl Study {
         for (k, r) in self.runs.iter().enumerate() {
             let _ = write!(
                 s,
-                "{},{:e},{:e},{},{:e},{:.4},{},{},{}",
+                "{},{:e},{:e},{},{:e},{:e},{:.4},{},{},{}",
                 r.index,
                 r.spacing_m,
                 r.refine_within_m,
                 r.max_travel_per_step_radii,
                 r.step_s,
+                r.mean_step_s,
                 r.wall_time_s,
                 r.counts.nodes,
                 r.counts.material_points,
@@ -905,6 +911,7 @@ mod tests {
             refine_within_m: 2e-5,
             max_travel_per_step_radii: 0.5,
             step_s: 1e-4,
+            mean_step_s: 1e-4,
             wall_time_s: 1.0 + index as f64,
             wall_times_s: vec![1.0],
             counts: LevelCounts {
