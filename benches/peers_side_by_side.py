@@ -274,6 +274,7 @@ def write_markdown(rows, hotm_info, meta, path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--full", action="store_true", help="the peers' whole final list")
+    ap.add_argument("--setup-only", action="store_true", help="make the venv, then stop")
     ap.add_argument("--hotm-args", default="--levels 4 --finer 1 --repeat 3",
                     help="extra arguments of hotm study convergence")
     args = ap.parse_args()
@@ -281,6 +282,9 @@ def main():
     work = os.environ.get("HOTM_PEERS_WORK", "/tmp/hotm-peers-side-by-side")
     os.makedirs(work, exist_ok=True)
     py, have_ngsolve = ensure_venv(venv)
+    if args.setup_only:
+        log(f"venv ready: {venv} ({versions(py)}; ngsolve {'yes' if have_ngsolve else 'no'})")
+        return
     src = peers_dir()
     for name in os.listdir(src):
         if name.endswith(".py"):
