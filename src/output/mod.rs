@@ -2,6 +2,7 @@
 //! the JSON summary; all atomic.
 
 pub mod atomic;
+pub mod convergence_png;
 pub mod csv;
 pub mod melt_pool_png;
 pub mod picture;
