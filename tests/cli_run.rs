@@ -107,10 +107,17 @@ fn a_file_that_is_not_a_plan_is_a_clear_error() {
     std::fs::remove_file(&path).unwrap();
 }
 
-/// `output { solidification() }` writes one row per material point that melted and solidified:
-/// positive cooling rates, and solidification velocities that are typically below the scan
-/// speed (V = v cos(theta) <= v on a steady pool). FIXME: the largest V is 1.65 v (noise in the
-/// gradient at the pool's tail); the median is asserted, not the maximum.
+/// `output { solidification() }` writes one row per material point that melted and solidified,
+/// with positive cooling rates and a solidification velocity V that cannot exceed the scan
+/// speed v on a steady pool (V = v cos(theta)). Reference: the exact quasi-steady Eagar-Tsai
+/// field (`hotm::study::eagar_tsai`, which reproduces the peers' independent solution), where
+/// V = v |dT/dxi| / |grad T| on the tail isotherm at each point's (y, z).
+///
+/// Observed (30 steps, 20 um): 1,768 points; in the steady part (0.3 mm < x < 1.3 mm, 1,301
+/// points) V <= 1.03 v everywhere, |V - V_exact| median 0.080 v, 90th percentile 0.144 v.
+/// Over all points 5 of 1,768 exceed v and 2 exceed 1.05 v (up to 2.5 v): points at the
+/// pool's edge that solidify in the last step, whose molten neighbours have no solidification
+/// time yet, so the fit is one-sided in time; hence 99.5 % rather than all points.
 #[test]
 fn solidification_csv_is_written_and_physical() {
     let text = std::fs::read_to_string("recipes/verify/eagar-tsai.amr")
@@ -137,27 +144,94 @@ fn solidification_csv_is_written_and_physical() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    let plan: hotm::plan::Plan =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    let exact = hotm::study::eagar_tsai::EagarTsai::from_plan(&plan)
+        .unwrap()
+        .solution()
+        .unwrap();
+    let scan_speed = exact.inputs.speed_m_per_s;
+    let solidus_k = 1563.0;
+    // Exact V on the tail isotherm at (y, z): the crossing behind the hottest point, found by
+    // bisection; the gradient by central differences (0.1 um).
+    let exact_velocity = |y: f64, z: f64| -> Option<f64> {
+        let t = |xi: f64, y: f64, z: f64| exact.temperature(xi, y, z);
+        let hottest = (0..=80)
+            .map(|k| -300e-6 + 4e-6 * k as f64)
+            .max_by(|a, b| t(*a, y, z).total_cmp(&t(*b, y, z)))?;
+        let (mut cold, mut hot) = (-600e-6, hottest);
+        if t(hot, y, z) < solidus_k || t(cold, y, z) >= solidus_k {
+            return None;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (cold + hot);
+            if t(mid, y, z) >= solidus_k {
+                hot = mid;
+            } else {
+                cold = mid;
+            }
+        }
+        let xi = 0.5 * (cold + hot);
+        let h = 1e-7;
+        let g = [
+            (t(xi + h, y, z) - t(xi - h, y, z)) / (2.0 * h),
+            (t(xi, y + h, z) - t(xi, y - h, z)) / (2.0 * h),
+            (t(xi, y, z + h) - t(xi, y, z - h)) / (2.0 * h),
+        ];
+        Some(scan_speed * g[0].abs() / (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+    };
     let csv = std::fs::read_to_string(dir.join("solidification.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (rate, velocity) = (column("cooling_rate_K_per_s"), column("velocity_m_per_s"));
-    let mut velocities = Vec::new();
+    let (x, y, z) = (column("x_m"), column("y_m"), column("z_m"));
     let mut rows = 0;
+    let mut above_tolerance = 0;
+    let mut steady_errors = Vec::new();
+    let mut steady_fastest: f64 = 0.0;
+    let mut exact_by_yz: Vec<((i64, i64), Option<f64>)> = Vec::new();
     for line in lines {
         let cells: Vec<&str> = line.split(',').collect();
-        assert!(cells[rate].parse::<f64>().unwrap() > 0.0, "{line}");
-        if let Ok(v) = cells[velocity].parse::<f64>() {
-            velocities.push(v);
-        }
+        let number = |k: usize| cells[k].parse::<f64>().unwrap();
+        assert!(number(rate) > 0.0, "{line}");
+        let v = number(velocity);
         rows += 1;
+        if v > 1.05 * scan_speed {
+            above_tolerance += 1;
+        }
+        let (px, py, pz) = (number(x), number(y), number(z));
+        if px > 0.3e-3 && px < 1.3e-3 {
+            steady_fastest = steady_fastest.max(v);
+            let key = ((py * 1e9).round() as i64, (pz * 1e9).round() as i64);
+            let known = exact_by_yz.iter().find(|(k, _)| *k == key).map(|e| e.1);
+            let reference = known.unwrap_or_else(|| {
+                let value = exact_velocity(py, pz);
+                exact_by_yz.push((key, value));
+                value
+            });
+            if let Some(reference) = reference {
+                steady_errors.push((v - reference).abs() / scan_speed);
+            }
+        }
     }
-    assert!(rows > 100, "{rows} solidified points");
-    velocities.sort_by(f64::total_cmp);
-    let median = velocities[velocities.len() / 2];
+    assert!(rows > 1000, "{rows} solidified points");
     assert!(
-        median > 0.0 && median < 0.4,
-        "median V {median} m/s against scan speed 0.4 m/s"
+        above_tolerance as f64 <= 0.005 * rows as f64,
+        "{above_tolerance} of {rows} points above 1.05 v"
     );
+    assert!(
+        steady_fastest <= 1.05 * scan_speed,
+        "steady part: V up to {steady_fastest} m/s against v = {scan_speed} m/s"
+    );
+    steady_errors.sort_by(f64::total_cmp);
+    assert!(steady_errors.len() > 1000, "{}", steady_errors.len());
+    let median = steady_errors[steady_errors.len() / 2];
+    let p90 = steady_errors[steady_errors.len() * 9 / 10];
+    eprintln!(
+        "V against Eagar-Tsai: {} points, median error {median:.3} v, p90 {p90:.3} v",
+        steady_errors.len()
+    );
+    assert!(median < 0.12 && p90 < 0.2, "median {median} v, p90 {p90} v");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -8,6 +8,7 @@ use hotm::output::csv::{
     exaca_catemp, write_exaca_catemp, write_exaca_csv, write_solidification_csv, CsvError,
     ProbeHistory,
 };
+use hotm::output::isotherm_velocity::isotherm_velocities;
 use hotm::output::solidification::{
     ObservedStep, SolidificationRecorder, SolidificationThresholds,
 };
@@ -152,7 +153,9 @@ fn solidification_table_has_the_documented_columns_and_values() {
     let folder = scratch_folder("solidification-csv");
     let (positions, recorder, gradient_k_per_m, velocity_m_per_s) = recorded_front();
     let path = folder.join("solidification.csv");
-    write_solidification_csv(&path, &positions, &recorder).unwrap();
+    // The front points lie on a line: the fit's gradient is the one along it, exact here.
+    let velocities = isotherm_velocities(&positions, &recorder, 6.0e-6, false);
+    write_solidification_csv(&path, &positions, &recorder, &velocities).unwrap();
     let (header, rows) = read_csv(&std::fs::read_to_string(&path).unwrap());
     assert_eq!(
         header,
@@ -179,14 +182,20 @@ fn solidification_table_has_the_documented_columns_and_values() {
         assert_eq!(row[4], Some(event.solidification_time_s));
         assert_eq!(row[5], Some(event.cooling_rate_k_per_s));
         assert_eq!(row[6], Some(event.gradient_k_per_m));
-        assert_eq!(row[7], event.velocity_m_per_s());
+        assert_eq!(row[7], velocities[point_idx]);
         if point_idx < 30 {
+            assert!(
+                (event.velocity_m_per_s().unwrap() - velocity_m_per_s).abs()
+                    < 1.0e-9 * velocity_m_per_s
+            );
             let expected_time = (1700.0 + gradient_k_per_m * position[0] - 1600.0)
                 / (gradient_k_per_m * velocity_m_per_s);
             assert!((row[4].unwrap() - expected_time).abs() < 1.0e-15);
             assert!((row[7].unwrap() - velocity_m_per_s).abs() < 1.0e-9 * velocity_m_per_s);
         } else {
-            assert_eq!(row[7], None, "zero gradient: empty velocity field");
+            // The zero-gradient point solidifies alone (no neighbour in its molten interval).
+            assert_eq!(event.velocity_m_per_s(), None);
+            assert_eq!(row[7], None, "no neighbours: empty velocity field");
         }
     }
     std::fs::remove_dir_all(&folder).unwrap();

@@ -2,6 +2,7 @@
 //! moving as a front, `T(x, t) = T0 + G (n . x - V t)` (cooling rate G V, gradient G, velocity V
 //! exactly), tent-shaped heat-and-cool histories, a history quadratic in time, and remelting.
 
+use hotm::output::isotherm_velocity::isotherm_velocities;
 use hotm::output::solidification::{
     ObservedStep, SolidificationError, SolidificationRecorder, SolidificationThresholds,
 };
@@ -422,7 +423,8 @@ fn one_million_points_observe_timing_when_long() {
         .map(|i| [1.0e-6 * i as f64, 2.0e-5, -1.0e-5])
         .collect();
     let start = std::time::Instant::now();
-    let table = hotm::output::csv::solidification_csv(&positions, &recorder).unwrap();
+    let velocities = vec![Some(0.1); n_points];
+    let table = hotm::output::csv::solidification_csv(&positions, &recorder, &velocities).unwrap();
     let table_s = start.elapsed().as_secs_f64();
     let start = std::time::Instant::now();
     let exaca = hotm::output::csv::exaca_csv(&positions, &recorder).unwrap();
@@ -580,4 +582,178 @@ fn rosenthal_moving_source_converges_at_second_order_in_the_time_step() {
         finest[1] < 1.0e-4 && finest[2] < 1.0e-4 && finest[3] < 1.0e-4,
         "{finest:?}"
     );
+}
+
+/// Points on a lattice, `n` per axis, `spacing_m` apart, starting at `origin_m`.
+fn lattice(origin_m: [f64; 3], spacing_m: f64, n: [usize; 3]) -> Vec<[f64; 3]> {
+    let mut points = Vec::new();
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                points.push([
+                    origin_m[0] + spacing_m * i as f64,
+                    origin_m[1] + spacing_m * j as f64,
+                    origin_m[2] + spacing_m * k as f64,
+                ]);
+            }
+        }
+    }
+    points
+}
+
+#[test]
+fn isotherm_velocity_of_a_planar_front_on_a_lattice_is_exact_to_round_off() {
+    // T = T0 + G (n . x - V t) over a 3D lattice: the crossing times are linear in position, so
+    // the least-squares gradient of t_s is exact and V = 1 / |grad t_s| to round-off.
+    let gradient_k_per_m = 2.0e6;
+    let velocity_m_per_s = 0.35;
+    let normal = [1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0];
+    let start_k = THRESHOLDS.liquidus_k + 150.0;
+    let positions = lattice([0.0, -2.0e-5, -3.0e-5], 5.0e-6, [8, 8, 8]);
+    let along = |p: [f64; 3]| normal[0] * p[0] + normal[1] * p[1] + normal[2] * p[2];
+    let far = positions.iter().map(|p| along(*p)).fold(0.0, f64::max);
+    let end_s = (start_k + gradient_k_per_m * far - THRESHOLDS.solidus_k + 50.0)
+        / (gradient_k_per_m * velocity_m_per_s);
+    let recorder = run(
+        positions.len(),
+        &uneven_times(2.0e-6, end_s),
+        THRESHOLDS,
+        |p, t| start_k + gradient_k_per_m * (along(positions[p]) - velocity_m_per_s * t),
+        |_, _| normal.map(|c| gradient_k_per_m * c),
+    );
+    assert_eq!(recorder.n_solidified(), positions.len());
+    let velocities = isotherm_velocities(&positions, &recorder, 7.5e-6, false);
+    for (point_idx, v) in velocities.iter().enumerate() {
+        let v = v.unwrap_or_else(|| panic!("point {point_idx}: no velocity"));
+        assert!(
+            relative_error(v, velocity_m_per_s) < 1.0e-9,
+            "point {point_idx}: {v}"
+        );
+    }
+}
+
+#[test]
+fn isotherm_velocity_keeps_two_passes_of_the_pool_apart() {
+    // Points with x < 0 are melted and solidified by a front moving along +y at 0.2 m/s; then,
+    // much later, the points with x >= 0 by one moving along -y at 0.5 m/s. Neighbours across
+    // x = 0 were molten at disjoint times, so no fit mixes the passes: each half gets its
+    // front's speed exactly (a fit across the 1 ms jump in t_s would give a far smaller V).
+    let gradient_k_per_m = 1.0e6;
+    let positions = lattice([-2.0e-5, 0.0, -2.0e-5], 5.0e-6, [8, 8, 5]);
+    let first = |p: [f64; 3], t: f64| 1750.0 + gradient_k_per_m * (p[1] - 0.2 * t);
+    let second = |p: [f64; 3], t: f64| {
+        let t = t - 1.0e-3;
+        if t < 0.0 {
+            300.0
+        } else {
+            1900.0 + gradient_k_per_m * (-p[1] + 4.0e-5 - 0.5 * t)
+        }
+    };
+    let temperature = |point_idx: usize, t: f64| {
+        let p = positions[point_idx];
+        if p[0] < 0.0 {
+            first(p, t).max(300.0)
+        } else if t < 1.0e-3 {
+            300.0
+        } else {
+            second(p, t).max(300.0)
+        }
+    };
+    let gradient = |point_idx: usize, _: f64| {
+        let sign = if positions[point_idx][0] < 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
+        [0.0, sign * gradient_k_per_m, 0.0]
+    };
+    // The first half starts molten (1750 K and up) and is solid by 0.64 ms; steps of 1 us.
+    let times: Vec<f64> = (0..=2500).map(|k| 1.0e-6 * k as f64).collect();
+    let recorder = run(positions.len(), &times, THRESHOLDS, temperature, gradient);
+    assert_eq!(recorder.n_solidified(), positions.len());
+    let velocities = isotherm_velocities(&positions, &recorder, 7.5e-6, false);
+    for (point_idx, v) in velocities.iter().enumerate() {
+        let expected = if positions[point_idx][0] < 0.0 {
+            0.2
+        } else {
+            0.5
+        };
+        let v = v.unwrap_or_else(|| panic!("point {point_idx}: no velocity"));
+        assert!(
+            relative_error(v, expected) < 1.0e-6,
+            "point {point_idx} at {:?}: {v} against {expected}",
+            positions[point_idx]
+        );
+    }
+}
+
+#[test]
+fn isotherm_velocity_behind_rosenthal_source_stays_below_the_scan_speed() {
+    // Rosenthal's source at 0.5 m/s over a half-lattice y >= 0 (mirrored, as for a symmetric
+    // plan) sampled with steps of 20 us (10 um of travel, about two point spacings): the
+    // point-wise |dT/dt| / G and the arrival-time fit both approximate V = v |dT/dxi| / |grad T|.
+    // The fit never exceeds the scan speed by more than 2 % (observed: max 1.000 v) and its
+    // median error is below 1 % of v (observed 0.11 %, worst 6 % at the pool's edge).
+    let source = Rosenthal {
+        ambient_k: 300.0,
+        absorbed_power_w: 100.0,
+        conductivity_w_per_m_k: 20.0,
+        diffusivity_m2_per_s: 5.0e-6,
+        speed_m_per_s: 0.5,
+        start_x_m: -2.0e-4,
+    };
+    let positions = lattice([-5.0e-5, 2.5e-6, -4.75e-5], 5.0e-6, [20, 16, 10]);
+    let dt_s = 2.0e-5;
+    let times: Vec<f64> = (0..=(3.0e-3 / dt_s) as usize)
+        .map(|k| dt_s * k as f64)
+        .collect();
+    let recorder = run(
+        positions.len(),
+        &times,
+        THRESHOLDS,
+        |p, t| source.temperature_k(positions[p], t),
+        |p, t| source.gradient_k_per_m(positions[p], t),
+    );
+    assert!(recorder.n_solidified() > 300, "{}", recorder.n_solidified());
+    let velocities = isotherm_velocities(&positions, &recorder, 7.5e-6, true);
+    let mut errors = Vec::new();
+    let mut fastest: f64 = 0.0;
+    for (point_idx, event) in recorder.solidified() {
+        let v = velocities[point_idx].unwrap();
+        fastest = fastest.max(v);
+        let point = positions[point_idx];
+        // The exact crossing by bisection within two steps of the recorded one.
+        let level = THRESHOLDS.solidus_k;
+        let (mut hot, mut cold) = (
+            event.solidification_time_s - 2.0 * dt_s,
+            event.solidification_time_s + 2.0 * dt_s,
+        );
+        assert!(source.temperature_k(point, hot) > level);
+        assert!(source.temperature_k(point, cold) < level);
+        for _ in 0..100 {
+            let mid = 0.5 * (hot + cold);
+            if source.temperature_k(point, mid) > level {
+                hot = mid;
+            } else {
+                cold = mid;
+            }
+        }
+        let exact_time = 0.5 * (hot + cold);
+        let g = source.gradient_k_per_m(point, exact_time);
+        let exact =
+            source.speed_m_per_s * g[0].abs() / (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+        errors.push((v - exact).abs() / source.speed_m_per_s);
+        assert!(event.solidification_time_s > 0.0);
+    }
+    errors.sort_by(f64::total_cmp);
+    let median = errors[errors.len() / 2];
+    eprintln!(
+        "Rosenthal arrival-time fit: {} points, fastest {:.3} v, median error {:.4} v, worst {:.3} v",
+        errors.len(),
+        fastest / source.speed_m_per_s,
+        median,
+        errors.last().unwrap()
+    );
+    assert!(fastest <= 1.02 * source.speed_m_per_s, "fastest {fastest}");
+    assert!(median < 0.01, "median error {median} v");
 }

@@ -10,6 +10,7 @@ use hotm::kernel::discretization::ShapeEvaluator;
 use hotm::kernel::run::{run_on, Observer, RunOptions, StepView};
 use hotm::output::atomic::write_atomic;
 use hotm::output::csv::{write_solidification_csv, ProbeHistory};
+use hotm::output::isotherm_velocity::isotherm_velocities;
 use hotm::output::melt_pool_png::{draw_section, draw_top, sample_grid, SectionMarks};
 use hotm::output::pvd::PvdSeries;
 use hotm::output::solidification::{
@@ -241,6 +242,10 @@ struct SolidificationWriter {
     positions: Vec<[f64; 3]>,
     temperature: Vec<f64>,
     gradient: Vec<[f64; 3]>,
+    /// Neighbour radius of the isotherm-velocity fit, m (0.75 finest spacings: about two
+    /// material points each way; see `output::isotherm_velocity`).
+    velocity_radius_m: f64,
+    mirror_y0: bool,
 }
 
 impl SolidificationWriter {
@@ -333,6 +338,8 @@ impl RunObserver {
                     positions: disc.points.position.clone(),
                     temperature: vec![0.0; n],
                     gradient: vec![[0.0; 3]; n],
+                    velocity_radius_m: 0.75 * plan.resolution.finest_m,
+                    mirror_y0: plan.domain.symmetric_about_y0,
                 })
             }
             _ => None,
@@ -355,7 +362,9 @@ impl RunObserver {
             p.history.write_csv(&p.path).map_err(|e| e.to_string())?;
         }
         if let Some(s) = &self.solidification {
-            write_solidification_csv(&s.path, &s.positions, &s.recorder)
+            let velocities =
+                isotherm_velocities(&s.positions, &s.recorder, s.velocity_radius_m, s.mirror_y0);
+            write_solidification_csv(&s.path, &s.positions, &s.recorder, &velocities)
                 .map_err(|e| e.to_string())?;
         }
         Ok(())

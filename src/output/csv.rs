@@ -6,8 +6,9 @@
 //! - probes: `time_s,<name>_K,...`, one row per recorded time.
 //! - solidification: `x_m,y_m,z_m,melt_time_s,solidification_time_s,cooling_rate_K_per_s,
 //!   gradient_K_per_m,velocity_m_per_s`, one row per point that melted and solidified (its last
-//!   cycle; see [`super::solidification`] for the definitions). `velocity_m_per_s` is empty
-//!   where the gradient is zero.
+//!   cycle; see [`super::solidification`] for the definitions). `velocity_m_per_s` is the
+//!   velocity passed in, normally the solidus isotherm's speed from
+//!   [`super::isotherm_velocity`]; empty where it is undefined.
 //! - ExaCA (LLNL/ExaCA `examples/README.md`, problem type R): header `x,y,z,tm,ts,cr`, one row
 //!   per time a point went above and back below the liquidus; x, y, z in m, `tm` the time above
 //!   the liquidus, `ts` the time back below it (s), `cr` the cooling rate at the liquidus (K/s,
@@ -134,12 +135,21 @@ impl ProbeHistory {
 }
 
 /// The solidification table for every point that melted and solidified; `positions_m` are the
-/// points' positions (m), indexed like the recorder's points.
+/// points' positions (m) and `velocities_m_per_s` their solidification velocities (m/s, None:
+/// undefined), both indexed like the recorder's points.
 pub fn solidification_csv(
     positions_m: &[[f64; 3]],
     recorder: &SolidificationRecorder,
+    velocities_m_per_s: &[Option<f64>],
 ) -> Result<String, CsvError> {
     check_positions(positions_m, recorder)?;
+    if velocities_m_per_s.len() != recorder.n_points() {
+        return Err(CsvError::LengthMismatch {
+            what: "solidification velocities",
+            expected: recorder.n_points(),
+            found: velocities_m_per_s.len(),
+        });
+    }
     let mut text = String::with_capacity(64 + 160 * recorder.n_solidified());
     text.push_str(
         "x_m,y_m,z_m,melt_time_s,solidification_time_s,cooling_rate_K_per_s,\
@@ -159,7 +169,7 @@ pub fn solidification_csv(
             push_number(&mut text, value);
             text.push(',');
         }
-        if let Some(velocity) = event.velocity_m_per_s() {
+        if let Some(velocity) = velocities_m_per_s[point_idx] {
             push_number(&mut text, velocity);
         }
         text.push('\n');
@@ -172,8 +182,12 @@ pub fn write_solidification_csv(
     path: &Path,
     positions_m: &[[f64; 3]],
     recorder: &SolidificationRecorder,
+    velocities_m_per_s: &[Option<f64>],
 ) -> Result<(), CsvError> {
-    write_file(path, solidification_csv(positions_m, recorder)?.as_bytes())
+    write_file(
+        path,
+        solidification_csv(positions_m, recorder, velocities_m_per_s)?.as_bytes(),
+    )
 }
 
 /// The ExaCA temperature-history text (`x,y,z,tm,ts,cr`), one row per liquidus event.

@@ -2,6 +2,7 @@
 
 pub mod atomic;
 pub mod csv;
+pub mod isotherm_velocity;
 pub mod melt_pool_png;
 pub mod picture;
 pub mod pvd;
