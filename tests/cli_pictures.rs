@@ -24,7 +24,9 @@ fn eagar_tsai_with_pictures_writes_section_and_top_view() {
     let recipe = std::fs::read_to_string("recipes/verify/eagar-tsai.amr").unwrap();
     let with_pictures = recipe.replace(
         "melt_pool(isotherm = 1563 K)",
-        "melt_pool(isotherm = 1563 K)\n    pictures()",
+        "melt_pool(isotherm = 1563 K)\n    pictures()\n    \
+         probe(name = \"centre\", at = (0.75 mm, 0 mm, 0 mm))\n    \
+         probe(name = \"below\", at = (0.75 mm, 0 mm, -30 um))",
     );
     assert_ne!(recipe, with_pictures, "the recipe's output block changed");
     let recipe_path = folder.join("eagar-tsai-pictures.amr");
@@ -50,6 +52,23 @@ fn eagar_tsai_with_pictures_writes_section_and_top_view() {
         // must cover some pixels (the legend swatch alone is 72 pixels).
         let cyan = rgb.chunks(3).filter(|p| p == &[0, 220, 255]).count();
         assert!(cyan > 150, "{name}: only {cyan} contour pixels");
+    }
+    // The probe history: both probes' colours drawn, and the centre probe (which melts)
+    // reaches above the liquidus line's row.
+    let (width, height, rgb) = decode(&out_dir.join("probes.png"));
+    assert_eq!(
+        (width, height),
+        (
+            hotm::output::probes_png::WIDTH_PX,
+            hotm::output::probes_png::HEIGHT_PX
+        )
+    );
+    for colour in &hotm::output::probes_png::PROBE_COLOURS[..2] {
+        let count = rgb
+            .chunks(3)
+            .filter(|p| p == &[colour.0, colour.1, colour.2])
+            .count();
+        assert!(count > 200, "probe colour {colour:?}: {count} pixels");
     }
     let leftovers: Vec<_> = std::fs::read_dir(&out_dir)
         .unwrap()

@@ -495,3 +495,81 @@ fn layered_scans_are_drawn_one_layer_at_a_time() {
     }];
     assert_eq!(layer_ranges(&climbing), vec![0..1]);
 }
+
+/// The probe-history picture of a synthetic history with known peaks: each probe's colour is
+/// drawn at its peak (time, temperature) mapped through the picture's chart, the solidus and
+/// liquidus dashes are at their temperatures, and nothing of a probe is drawn where it has no
+/// value.
+#[test]
+fn probe_history_picture_puts_each_probe_and_the_melting_range_where_they_belong() {
+    use hotm::output::csv::ProbeHistory;
+    use hotm::output::probes_png::{
+        draw_probe_history, probe_chart, MeltRange, HEIGHT_PX, PROBE_COLOURS, WIDTH_PX,
+    };
+    let mut history = ProbeHistory::new(&["surface", "below_30um", "outside"]).unwrap();
+    // Gaussian pulses peaking at 1.0 ms (2600 K) and 1.3 ms (1500 K); the third is NaN.
+    for k in 0..=300 {
+        let t = 1e-5 * k as f64;
+        let pulse =
+            |peak_s: f64, rise_k: f64| 293.0 + rise_k * (-((t - peak_s) / 2e-4f64).powi(2)).exp();
+        history
+            .record(t, &[pulse(1e-3, 2307.0), pulse(1.3e-3, 1207.0), f64::NAN])
+            .unwrap();
+    }
+    let melt = MeltRange {
+        solidus_k: 1563.0,
+        liquidus_k: 1623.0,
+    };
+    let canvas = draw_probe_history(&history, melt, "synthetic probes").unwrap();
+    let bytes = canvas.encode_png().unwrap();
+    let reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    // Wider than the default: the legend entry "outside (outside the body)" must fit.
+    assert!(reader.info().width > WIDTH_PX, "{}", reader.info().width);
+    assert_eq!(reader.info().height, HEIGHT_PX);
+    canvas
+        .write_png(&std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("probes-test.png"))
+        .unwrap();
+    let chart = probe_chart(&history, melt).unwrap();
+    let near = |p: [f64; 2], colour: Rgb| {
+        (-2..=2).any(|dx| {
+            (-2..=2).any(|dy| canvas.pixel(p[0] as i64 + dx, p[1] as i64 + dy) == Some(colour))
+        })
+    };
+    assert!(
+        near(chart.to_px([1.0, 2600.0]), PROBE_COLOURS[0]),
+        "surface peak"
+    );
+    assert!(
+        near(chart.to_px([1.3, 1500.0]), PROBE_COLOURS[1]),
+        "below peak"
+    );
+    // The first probe is not drawn at the second one's peak (the lines are apart there).
+    assert!(!near(chart.to_px([1.3, 1500.0]), PROBE_COLOURS[0]));
+    // No pixel of the third probe's colour inside the plot: it has no value.
+    let third = PROBE_COLOURS[2];
+    let plotted = (chart.left as i64..chart.right as i64)
+        .flat_map(|x| (chart.top as i64..chart.bottom as i64).map(move |y| (x, y)))
+        .filter(|&(x, y)| canvas.pixel(x, y) == Some(third))
+        .count();
+    assert_eq!(plotted, 0, "the NaN probe drew {plotted} pixels");
+    // Dashed reference lines: along the solidus row, some pixels are the dash colour and some
+    // are not (the gaps), over the right half (away from the labels on the left).
+    for (temperature, colour) in [(1563.0, Rgb(70, 90, 140)), (1623.0, Rgb(160, 60, 60))] {
+        let row = chart.to_px([0.0, temperature])[1];
+        let (mut dash, mut gap) = (0, 0);
+        for x in ((chart.left + chart.right) / 2.0) as i64..chart.right as i64 {
+            let on = (-1..=1).any(|dy| canvas.pixel(x, row as i64 + dy) == Some(colour));
+            if on {
+                dash += 1;
+            } else {
+                gap += 1;
+            }
+        }
+        assert!(
+            dash > 50 && gap > 30,
+            "{temperature} K: {dash} dash, {gap} gap pixels"
+        );
+    }
+}

@@ -12,6 +12,7 @@ use hotm::output::atomic::write_atomic;
 use hotm::output::csv::{write_solidification_csv, ProbeHistory};
 use hotm::output::isotherm_velocity::isotherm_velocities;
 use hotm::output::melt_pool_png::{draw_section, draw_top, sample_grid, SectionMarks};
+use hotm::output::probes_png::{draw_probe_history, MeltRange};
 use hotm::output::pvd::PvdSeries;
 use hotm::output::solidification::{
     ObservedStep, SolidificationRecorder, SolidificationThresholds,
@@ -277,6 +278,8 @@ struct FieldWriter {
 
 struct ProbeWriter {
     path: PathBuf,
+    /// `probes.png`, its melting range and title, when the plan asks for pictures.
+    picture: Option<(PathBuf, MeltRange, String)>,
     history: ProbeHistory,
     positions: Vec<[f64; 3]>,
     scratch: Vec<(u32, f64)>,
@@ -314,8 +317,17 @@ impl RunObserver {
                     .iter()
                     .map(|p| p.name.as_str())
                     .collect();
+                let melt = MeltRange {
+                    solidus_k: material.solidus_k,
+                    liquidus_k: material.liquidus_k,
+                };
+                let title = format!("{}: temperature at the probes", plan.scene);
                 Some(ProbeWriter {
                     path: out.join("probes.csv"),
+                    picture: plan
+                        .outputs
+                        .pictures
+                        .then(|| (out.join("probes.png"), melt, title)),
                     history: ProbeHistory::new(&names).map_err(|e| e.to_string())?,
                     positions: plan.outputs.probes.iter().map(|p| p.position_m).collect(),
                     scratch: Vec::new(),
@@ -360,6 +372,11 @@ impl RunObserver {
         }
         if let Some(p) = &self.probes {
             p.history.write_csv(&p.path).map_err(|e| e.to_string())?;
+            if let Some((path, melt, title)) = &p.picture {
+                draw_probe_history(&p.history, *melt, title)
+                    .and_then(|c| c.write_png(path))
+                    .map_err(|e| format!("probes.png: {e}"))?;
+            }
         }
         if let Some(s) = &self.solidification {
             let velocities =

@@ -85,6 +85,17 @@ impl ProbeHistory {
         &self.times_s
     }
 
+    /// The temperatures of one probe at the recorded times, K (NaN where it has no value).
+    pub fn temperatures_k(&self, probe_idx: usize) -> impl Iterator<Item = f64> + '_ {
+        let n_probes = self.names.len();
+        self.temperatures_k
+            .iter()
+            .skip(probe_idx)
+            .step_by(n_probes.max(1))
+            .copied()
+            .take(if probe_idx < n_probes { usize::MAX } else { 0 })
+    }
+
     /// Number of recorded rows.
     pub fn n_rows(&self) -> usize {
         self.times_s.len()

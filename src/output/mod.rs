@@ -5,6 +5,7 @@ pub mod csv;
 pub mod isotherm_velocity;
 pub mod melt_pool_png;
 pub mod picture;
+pub mod probes_png;
 pub mod pvd;
 pub mod scan_png;
 pub mod solidification;

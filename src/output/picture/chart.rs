@@ -107,13 +107,44 @@ impl Chart {
     /// A dashed horizontal reference line at `y` (e.g. the solidus), labelled at its right end
     /// inside the plot area.
     pub fn reference_line(&self, canvas: &mut Canvas, y: f64, label: &str, colour: Rgb) {
+        self.reference_line_at(canvas, y, label, colour, LabelPlace::default());
+    }
+
+    /// As [`Chart::reference_line`], with the label where `place` says: at the left end
+    /// (where a history is still at ambient) and/or below the line (for the lower of two close
+    /// lines, so their labels do not overlap). The label sits on a white box.
+    pub fn reference_line_at(
+        &self,
+        canvas: &mut Canvas,
+        y: f64,
+        label: &str,
+        colour: Rgb,
+        place: LabelPlace,
+    ) {
         if !(y.is_finite() && y >= self.y_range.0 && y <= self.y_range.1) {
             return;
         }
         let py = self.to_px([self.x_range.0, y])[1];
-        canvas.dashed_line([self.left, py], [self.right, py], 1.5, 8.0, 5.0, colour);
-        let x = self.right as i64 - 6 - text_width(label, 2);
-        canvas.text(x, py as i64 - 20, label, 2, colour);
+        canvas.dashed_line([self.left, py], [self.right, py], 2.0, 10.0, 6.0, colour);
+        let x = if place.left {
+            self.left as i64 + 8
+        } else {
+            self.right as i64 - 6 - text_width(label, 2)
+        };
+        let y_text = if place.below {
+            py as i64 + 6
+        } else {
+            py as i64 - 20
+        };
+        // On a white box so the label reads over the grid and the curves.
+        canvas.fill_rect(
+            x - 2,
+            y_text - 2,
+            x + text_width(label, 2) + 2,
+            y_text + 17,
+            Rgb::WHITE,
+        );
+        canvas.text(x, y_text, label, 2, colour);
     }
 
     /// Keep far-away points from making very long lines to rasterise: clamp to a band of
@@ -127,6 +158,13 @@ impl Chart {
             p[1].clamp(self.top - h, self.bottom + h),
         ]
     }
+}
+
+/// Where a reference line's label goes: the right end above the line by default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LabelPlace {
+    pub left: bool,
+    pub below: bool,
 }
 
 /// A legend box at (x, y) (top-left corner): a short line in each colour and its label.
