@@ -29,6 +29,10 @@ fn eagar_tsai_with_pictures_writes_section_and_top_view() {
          probe(name = \"below\", at = (0.75 mm, 0 mm, -30 um))",
     );
     assert_ne!(recipe, with_pictures, "the recipe's output block changed");
+    // Run 0.3 ms past the scan: the pool has closed by the end, so the top view shows a pool
+    // only if it is taken at the length measurement (the end of the track), as it must be.
+    let with_pictures = with_pictures.replace("until = scan_end", "until = scan_end + 0.3 ms");
+    assert!(with_pictures.contains("scan_end + 0.3 ms"));
     let recipe_path = folder.join("eagar-tsai-pictures.amr");
     std::fs::write(&recipe_path, with_pictures).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_hotm"))
@@ -53,6 +57,14 @@ fn eagar_tsai_with_pictures_writes_section_and_top_view() {
         let cyan = rgb.chunks(3).filter(|p| p == &[0, 220, 255]).count();
         assert!(cyan > 150, "{name}: only {cyan} contour pixels");
     }
+    // The top view marks the measured length and width (light blue bars and ticks).
+    let (_, _, rgb) = decode(&out_dir.join("melt-pool-top.png"));
+    let mark = hotm::output::melt_pool_png::MARK_COLOUR;
+    let marked = rgb
+        .chunks(3)
+        .filter(|p| p == &[mark.0, mark.1, mark.2])
+        .count();
+    assert!(marked > 300, "top view: {marked} mark pixels");
     // The probe history: both probes' colours drawn, and the centre probe (which melts)
     // reaches above the liquidus line's row.
     let (width, height, rgb) = decode(&out_dir.join("probes.png"));

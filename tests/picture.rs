@@ -573,3 +573,103 @@ fn probe_history_picture_puts_each_probe_and_the_melting_range_where_they_belong
         );
     }
 }
+
+/// `draw_field` samples the field at pixel centres: a field linear in x (bilinear
+/// interpolation is exact for it) gives every pixel exactly the colour of the value at its
+/// centre, so a half-pixel shift (sampling at pixel edges) would change the colours by about
+/// half a pixel's step of the map and fail; and the darkest column of a V-shaped field sits
+/// on the pixel containing the V's vertex, on a plot whose edges are at fractional pixels.
+#[test]
+fn draw_field_samples_pixel_centres_without_a_half_pixel_offset() {
+    use hotm::output::picture::{draw_field, Field2d};
+    let (nx, ny) = (11, 6);
+    let width_m = 1e-3;
+    let height_m = 0.5e-3;
+    let linear: Vec<f64> = (0..ny)
+        .flat_map(|_| (0..nx).map(|i| width_m * i as f64 / (nx - 1) as f64))
+        .collect();
+    let spacing = [width_m / (nx - 1) as f64, height_m / (ny - 1) as f64];
+    let field = Field2d::new([0.0, 0.0], spacing, nx, ny, linear).unwrap();
+    let axes = Axes::fit([100.3, 50.7, 740.3, 370.7], (0.0, width_m), (0.0, height_m));
+    assert!(axes.left.fract() != 0.0 && axes.top.fract() != 0.0);
+    let mut canvas = Canvas::new(800, 420, Rgb::WHITE);
+    let map = ColourMap::Viridis;
+    // The whole map over the first 1/16 of the width (40 px): several levels per pixel.
+    let hi = width_m / 16.0;
+    draw_field(&mut canvas, &axes, &field, map, 0.0, hi);
+    let scale = axes.scale_px_per_m();
+    // Round-off in the bilinear value can flip a channel's rounding: one level is allowed.
+    let difference = |a: Rgb, b: Rgb| {
+        [(a.0, b.0), (a.1, b.1), (a.2, b.2)]
+            .iter()
+            .map(|&(p, q)| (p as i32 - q as i32).abs())
+            .max()
+            .unwrap_or(0)
+    };
+    let mut checked = 0;
+    let mut shifted_would_differ = 0;
+    for y in (axes.top.ceil() as i64 + 1..axes.bottom.floor() as i64 - 1).step_by(7) {
+        for x in axes.left.ceil() as i64 + 1..axes.right.floor() as i64 - 1 {
+            let centre_m = (x as f64 + 0.5 - axes.left) / scale;
+            let expected = map.at(centre_m / hi);
+            let found = canvas.pixel(x, y).unwrap();
+            assert!(
+                difference(found, expected) <= 1,
+                "pixel ({x}, {y}): {found:?} against {expected:?}"
+            );
+            if centre_m < hi {
+                let edge_m = (x as f64 - axes.left) / scale;
+                if difference(map.at(edge_m / hi), expected) >= 2 {
+                    shifted_would_differ += 1;
+                }
+                checked += 1;
+            }
+        }
+    }
+    // The check has teeth: most pixels of the unsaturated part would change colour by two
+    // levels or more under a half-pixel shift.
+    assert!(
+        shifted_would_differ * 2 > checked,
+        "{shifted_would_differ} of {checked}"
+    );
+
+    // A V-shaped field |x - x_v| with its vertex at x_v = 0.3137 mm (on a grid point).
+    let vertex_m = 0.3137e-3;
+    let fine_nx = 1001;
+    let spacing_x = width_m / (fine_nx - 1) as f64;
+    let shifted_origin = vertex_m - 314.0 * spacing_x;
+    let v: Vec<f64> = (0..ny)
+        .flat_map(|_| {
+            (0..fine_nx).map(|i| (shifted_origin + spacing_x * i as f64 - vertex_m).abs())
+        })
+        .collect();
+    let field = Field2d::new(
+        [shifted_origin, 0.0],
+        [spacing_x, spacing[1]],
+        fine_nx,
+        ny,
+        v,
+    )
+    .unwrap();
+    let (lo_m, hi_m) = field.bounds_m();
+    let axes = Axes::fit(
+        [100.3, 50.7, 740.3, 370.7],
+        (lo_m[0], hi_m[0]),
+        (lo_m[1], hi_m[1]),
+    );
+    let mut canvas = Canvas::new(800, 420, Rgb::WHITE);
+    draw_field(&mut canvas, &axes, &field, ColourMap::Inferno, 0.0, width_m);
+    let row = ((axes.top + axes.bottom) / 2.0) as i64;
+    let darkest = (axes.left.ceil() as i64..axes.right.floor() as i64)
+        .min_by_key(|&x| {
+            let c = canvas.pixel(x, row).unwrap();
+            c.0 as u32 + c.1 as u32 + c.2 as u32
+        })
+        .unwrap();
+    let vertex_px = axes.to_px([vertex_m, 0.0])[0];
+    assert_eq!(
+        darkest,
+        vertex_px.floor() as i64,
+        "darkest column {darkest}, vertex at {vertex_px} px"
+    );
+}

@@ -8,10 +8,14 @@ use hotm::kernel::build::{build, estimate_counts, BuildOptions};
 use hotm::kernel::discretization::Discretization;
 use hotm::kernel::discretization::ShapeEvaluator;
 use hotm::kernel::run::{run_on, Observer, RunOptions, StepView};
+use hotm::measure::line::FieldProbe;
+use hotm::measure::melt_pool::{centreline_extent, measurement_track, MeltPool, Track};
 use hotm::output::atomic::write_atomic;
 use hotm::output::csv::{write_solidification_csv, ProbeHistory};
 use hotm::output::isotherm_velocity::isotherm_velocities;
-use hotm::output::melt_pool_png::{draw_section, draw_top, sample_grid, SectionMarks};
+use hotm::output::melt_pool_png::{
+    draw_section, draw_top_marked, sample_grid, SectionMarks, TopMarks,
+};
 use hotm::output::probes_png::{draw_probe_history, MeltRange};
 use hotm::output::pvd::PvdSeries;
 use hotm::output::solidification::{
@@ -149,7 +153,16 @@ pub fn run(args: &RunArgs) -> u8 {
         }
     };
     if let (true, Some(out)) = (plan.outputs.pictures, args.out) {
-        if let Err(e) = write_melt_pool_pictures(&plan, &results, &shapes, out) {
+        let snapshot = observer.top_view.as_mut().and_then(|v| v.taken.take());
+        let melt_pool_pictures = write_melt_pool_pictures(
+            &plan,
+            &results,
+            &disc,
+            &shapes,
+            snapshot.as_ref().map(|(t, field)| (*t, field.as_slice())),
+            out,
+        );
+        if let Err(e) = melt_pool_pictures {
             eprintln!("error: cannot write the melt-pool pictures: {e}");
             return 2;
         }
@@ -233,7 +246,18 @@ struct RunObserver {
     fields: Option<FieldWriter>,
     probes: Option<ProbeWriter>,
     solidification: Option<SolidificationWriter>,
+    top_view: Option<TopViewSnapshot>,
     error: Option<String>,
+}
+
+/// The nodal temperatures at the melt-pool length measurement (`pictures()`): the first
+/// accepted step at or after the measurement track's end (or the run's end), the same rule
+/// and tolerance as the kernel's in-situ measurement, so the top view shows the pool the
+/// length was measured on; `write_melt_pool_pictures` checks the times agree.
+struct TopViewSnapshot {
+    measure_time_s: f64,
+    tolerance_s: f64,
+    taken: Option<(f64, Vec<f64>)>,
 }
 
 /// Melt and solidification record per material point (`output { solidification() }`).
@@ -356,12 +380,21 @@ impl RunObserver {
             }
             _ => None,
         };
+        let top_view = match (plan.outputs.pictures, measurement_track(plan)) {
+            (true, Some(track)) => Some(TopViewSnapshot {
+                measure_time_s: track.end_s.min(plan.time.end_s),
+                tolerance_s: 1e-12 * plan.time.end_s,
+                taken: None,
+            }),
+            _ => None,
+        };
         Ok(RunObserver {
             progress,
             end_s: plan.time.end_s,
             fields,
             probes,
             solidification,
+            top_view,
             error: None,
         })
     }
@@ -414,6 +447,12 @@ impl Observer for RunObserver {
             }
             if let Err(e) = p.history.record(view.time_s, &p.values) {
                 self.error = Some(e.to_string());
+            }
+        }
+        if let Some(snapshot) = &mut self.top_view {
+            let due = view.time_s >= snapshot.measure_time_s - snapshot.tolerance_s;
+            if snapshot.taken.is_none() && due {
+                snapshot.taken = Some((view.time_s, view.temperature_k.to_vec()));
             }
         }
         if let Some(s) = &mut self.solidification {
@@ -481,7 +520,9 @@ impl FieldWriter {
 fn write_melt_pool_pictures(
     plan: &Plan,
     results: &hotm::kernel::run::RunResults,
+    disc: &Discretization,
     shapes: &dyn ShapeEvaluator,
+    snapshot: Option<(f64, &[f64])>,
     out: &Path,
 ) -> Result<(), String> {
     let (Some(pool), Some(_)) = (&results.melt_pool, &plan.outputs.melt_pool) else {
@@ -532,35 +573,107 @@ fn write_melt_pool_pictures(
         .and_then(|c| c.write_png(&out.join("melt-pool-section.png")))
         .map_err(|e| e.to_string())?;
 
-    // Top view around where the beam ends: the last laser-on segment's end.
-    let end = plan
-        .scan
-        .segments
-        .iter()
-        .rev()
-        .find(|s| s.laser_on)
-        .map_or(pool.section_m, |s| s.to);
+    // Top view at the length measurement: the snapshot the observer took at that step (the
+    // end state only if there is none), around the beam there, with L and W marked.
+    let (top_time_s, top_field) = match snapshot {
+        Some((t, field))
+            if (t - pool.length_time_s).abs() <= 1e-12 * plan.time.end_s.max(1e-30) =>
+        {
+            (t, field)
+        }
+        Some((t, _)) => {
+            return Err(format!(
+                "the top-view snapshot at t = {t} s is not the length measurement's step at {} s",
+                pool.length_time_s
+            ))
+        }
+        None => (results.end_time_s, results.temperature_k.as_slice()),
+    };
+    let track = measurement_track(plan);
+    let beam = track.map_or(pool.section_m, |tr| {
+        let f = ((top_time_s - tr.start_s) / (tr.end_s - tr.start_s)).clamp(0.0, 1.0);
+        tr.at(f)
+    });
     let reach = (1.5 * pool.length_m).max(pool.width_m).max(200e-6);
     let (x0, x1) = (
-        (end[0] - reach).max(lo[0]),
-        (end[0] + 0.5 * reach).min(hi[0]),
+        (beam[0] - reach).max(lo[0]),
+        (beam[0] + 0.5 * reach).min(hi[0]),
     );
     let (ty0, ty1) = (
-        (end[1] - 0.5 * reach).max(y_lo_body),
-        (end[1] + 0.5 * reach).min(hi[1]),
+        (beam[1] - 0.5 * reach).max(y_lo_body),
+        (beam[1] + 0.5 * reach).min(hi[1]),
     );
     let top = sample_grid([x0, ty0], [x1, ty1], 201, 101, |p| {
-        sample(&results.temperature_k, [p[0], p[1], top_z - nudge])
+        sample(top_field, [p[0], p[1], top_z - nudge])
     })
     .map_err(|e| e.to_string())?;
+    let marks =
+        track.and_then(|tr| length_ends(plan, disc, shapes, top_field, &tr, top_time_s, pool));
     let title = format!(
-        "{}: surface temperature at t = {:.3} ms",
+        "{}: surface T at t = {:.3} ms",
         plan.scene,
-        results.end_time_s * 1e3
+        top_time_s * 1e3
     );
-    draw_top(&top, pool.isotherm_k, &title)
+    draw_top_marked(&top, pool.isotherm_k, marks, &title)
         .and_then(|c| c.write_png(&out.join("melt-pool-top.png")))
         .map_err(|e| e.to_string())
+}
+
+/// Rear and front of the measured centreline length on `field` at `time_s`, found again with
+/// the kernel's rule (`measure::melt_pool::centreline_extent` around the beam on the track, a
+/// sampling step of an eighth of the finest node spacing, at the top surface), for marking
+/// the top view. None when the pool has no length there.
+fn length_ends(
+    plan: &Plan,
+    disc: &Discretization,
+    shapes: &dyn ShapeEvaluator,
+    field: &[f64],
+    track: &Track,
+    time_s: f64,
+    pool: &MeltPool,
+) -> Option<TopMarks> {
+    let min_spacing = disc
+        .nodes
+        .spacing
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let step_m = (min_spacing / 8.0).max(1e-9);
+    let (lo, hi) = plan.domain.shape.bounds();
+    let reach_m = (0..3).map(|d| hi[d] - lo[d]).fold(0.0, f64::max);
+    let top_z = hi[2] - 1e-6 * step_m;
+    let f = ((time_s - track.start_s) / (track.end_s - track.start_s)).clamp(0.0, 1.0);
+    let mut beam = track.at(f);
+    if plan.domain.symmetric_about_y0 {
+        beam[1] = beam[1].max(1e-6 * step_m);
+    }
+    let mut probe = FieldProbe::new(shapes, field);
+    let (length, rear, front, _) = centreline_extent(
+        &mut probe,
+        beam,
+        track.direction,
+        top_z,
+        pool.isotherm_k,
+        step_m,
+        reach_m,
+        plan.laser.radius_m,
+    );
+    if length <= 0.0 {
+        return None;
+    }
+    let at = |s: f64| {
+        [
+            beam[0] + s * track.direction[0],
+            beam[1] + s * track.direction[1],
+        ]
+    };
+    Some(TopMarks {
+        rear_m: at(rear),
+        front_m: at(front),
+        length_m: length,
+        width_m: pool.width_m,
+        section_m: [pool.section_m[0], pool.section_m[1]],
+    })
 }
 
 fn human_summary(s: &Summary) -> String {

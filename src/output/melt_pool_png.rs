@@ -95,8 +95,8 @@ pub fn draw_section(
             canvas.line([top[0] - 6.0, y], [top[0] + 6.0, y], 2.0, colour);
         }
         let label = format!("D = {:.1} µm", m.depth_m * 1e6);
-        let ly = ((top[1] + bottom[1]) / 2.0) as i64 - 8;
-        // On a light box so it reads over the hot colours.
+        // Below the pool's bottom, right of the bar, on a light box: clear of the contour.
+        let ly = bottom[1] as i64 + 8;
         let lx = top[0] as i64 + 12;
         canvas.fill_rect(
             lx - 3,
@@ -112,15 +112,180 @@ pub fn draw_section(
 
 /// Top-view picture: `field` has coordinates (x, y), values temperature in K.
 pub fn draw_top(field: &Field2d, isotherm_k: f64, title: &str) -> Result<Canvas, PictureError> {
-    draw_map(
+    draw_top_marked(field, isotherm_k, None, title)
+}
+
+/// The measured pool size to mark on a top view, m: the centreline length from its rear to
+/// its front end on the surface (in situ, at the picture's time), and the width measured on
+/// the cross-section, drawn across the pool where its contour on this view is widest.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TopMarks {
+    /// Rear and front ends of the measured length on the surface, (x, y), m.
+    pub rear_m: [f64; 2],
+    pub front_m: [f64; 2],
+    pub length_m: f64,
+    pub width_m: f64,
+    /// Surface point of the cross-section the width was measured on, (x, y), m.
+    pub section_m: [f64; 2],
+}
+
+/// Top view with the measured length (a bar beside the pool, parallel to the track, with
+/// dotted lines to the rear and front ends) and width (a bar across the pool) marked.
+pub fn draw_top_marked(
+    field: &Field2d,
+    isotherm_k: f64,
+    marks: Option<TopMarks>,
+    title: &str,
+) -> Result<Canvas, PictureError> {
+    let (mut canvas, axes) = draw_map(
         field,
         isotherm_k,
         title,
         ("x", "y"),
         "T (K)",
         ColourMap::Inferno,
-    )
-    .map(|(canvas, _)| canvas)
+    )?;
+    let Some(m) = marks else {
+        return Ok(canvas);
+    };
+    // Say where each mark comes from: they are measurements, not read off this picture.
+    let note = format!(
+        "measured: L in situ, W on the section at ({}, {}) µm",
+        (m.section_m[0] * 1e6).round(),
+        (m.section_m[1] * 1e6).round()
+    );
+    let note_scale = if text_width(&note, 2) <= canvas.width as i64 - 8 {
+        2
+    } else {
+        1
+    };
+    let note_x = (canvas.width as i64 - text_width(&note, note_scale)) / 2;
+    canvas.text(note_x.max(4), 46, &note, note_scale, Rgb::BLACK);
+    let colour = MARK_COLOUR;
+    let d = [m.front_m[0] - m.rear_m[0], m.front_m[1] - m.rear_m[1]];
+    let span = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    if !(span > 0.0 && span.is_finite()) {
+        return Ok(canvas);
+    }
+    let along = [d[0] / span, d[1] / span];
+    // In-plane normal pointing to -y for a track along +x (the bar sits below the pool).
+    let normal = [along[1], -along[0]];
+    let offset = 0.5 * m.width_m + 0.25 * m.width_m.max(20e-6);
+    let shift = |p: [f64; 2], by: f64| [p[0] + by * normal[0], p[1] + by * normal[1]];
+    let rear = axes.to_px(m.rear_m);
+    let front = axes.to_px(m.front_m);
+    let bar_rear = axes.to_px(shift(m.rear_m, offset));
+    let bar_front = axes.to_px(shift(m.front_m, offset));
+    canvas.line(bar_rear, bar_front, 2.0, colour);
+    for (end, bar) in [(rear, bar_rear), (front, bar_front)] {
+        canvas.dashed_line(end, bar, 1.5, 4.0, 3.0, colour);
+        let tick = [bar[0] - end[0], bar[1] - end[1]];
+        let n = (tick[0] * tick[0] + tick[1] * tick[1]).sqrt().max(1e-9);
+        let t = [6.0 * tick[0] / n, 6.0 * tick[1] / n];
+        canvas.line(
+            [bar[0] - t[0], bar[1] - t[1]],
+            [bar[0] + t[0], bar[1] + t[1]],
+            2.0,
+            colour,
+        );
+    }
+    let label = format!("L = {:.1} µm", m.length_m * 1e6);
+    let mid = [
+        0.5 * (bar_rear[0] + bar_front[0]),
+        0.5 * (bar_rear[1] + bar_front[1]),
+    ];
+    label_on_white(
+        &mut canvas,
+        mid[0] as i64 - text_width(&label, 2) / 2,
+        mid[1] as i64 + 8,
+        &label,
+    );
+    // Width: across the pool where this view's contour is widest (on the track's side of
+    // the picture); the value is the section's, from the peak temperatures.
+    if let Some(at) = widest_along(field, isotherm_k, m.rear_m, along, span) {
+        let half = 0.5 * m.width_m;
+        let a = axes.to_px(shift(at, half));
+        let b = axes.to_px(shift(at, -half));
+        canvas.line(a, b, 2.0, colour);
+        for p in [a, b] {
+            canvas.line(
+                [p[0] - 6.0 * along[0], p[1] + 6.0 * along[1]],
+                [p[0] + 6.0 * along[0], p[1] - 6.0 * along[1]],
+                2.0,
+                colour,
+            );
+        }
+        let label = format!("W = {:.1} µm", m.width_m * 1e6);
+        let top = if a[1] < b[1] { a } else { b };
+        label_on_white(
+            &mut canvas,
+            top[0] as i64 - text_width(&label, 2) / 2,
+            top[1] as i64 - 26,
+            &label,
+        );
+    }
+    Ok(canvas)
+}
+
+/// Colour of the measured-size marks (light blue, apart from the inferno map and the cyan
+/// contour).
+pub const MARK_COLOUR: Rgb = Rgb(40, 170, 255);
+
+fn label_on_white(canvas: &mut Canvas, x: i64, y: i64, label: &str) {
+    canvas.fill_rect(
+        x - 3,
+        y - 3,
+        x + text_width(label, 2) + 3,
+        y + 19,
+        Rgb::WHITE,
+    );
+    canvas.text(x, y, label, 2, Rgb::BLACK);
+}
+
+/// The point on the centreline segment from `rear_m` (direction `along`, length `span_m`)
+/// where the region at or above the isotherm is widest across it, m; None when the field
+/// does not reach the isotherm there.
+fn widest_along(
+    field: &Field2d,
+    isotherm_k: f64,
+    rear_m: [f64; 2],
+    along: [f64; 2],
+    span_m: f64,
+) -> Option<[f64; 2]> {
+    let step = field.spacing_m[0].min(field.spacing_m[1]);
+    let n_along = (span_m / step).ceil().max(1.0) as usize;
+    let normal = [-along[1], along[0]];
+    let mut best: Option<(f64, [f64; 2])> = None;
+    for i in 0..=n_along {
+        let s = span_m * i as f64 / n_along as f64;
+        let c = [rear_m[0] + s * along[0], rear_m[1] + s * along[1]];
+        // Walk out along the normal (one side: symmetric plans are mirrored anyway), then
+        // bisect the last step for the crossing, so neighbouring samples rarely tie.
+        let at = |r: f64| field.sample([c[0] + r * normal[0], c[1] + r * normal[1]]);
+        if !at(0.0).is_some_and(|v| v >= isotherm_k) {
+            continue;
+        }
+        let mut inside = 0.0;
+        while at(inside + step).is_some_and(|v| v >= isotherm_k) {
+            inside += step;
+        }
+        let mut reach = inside;
+        if at(inside + step).is_some() {
+            let mut outside = inside + step;
+            for _ in 0..30 {
+                let mid = 0.5 * (reach + outside);
+                if at(mid).is_some_and(|v| v >= isotherm_k) {
+                    reach = mid;
+                } else {
+                    outside = mid;
+                }
+            }
+        }
+        if best.is_none_or(|(r, _)| reach > r) {
+            best = Some((reach, c));
+        }
+    }
+    best.map(|(_, c)| c)
 }
 
 /// Write a canvas atomically as PNG.
@@ -285,6 +450,52 @@ mod tests {
             })
         });
         assert!(found2, "no contour pixel near the ellipse at z = -D/2");
+    }
+
+    #[test]
+    fn top_view_marks_the_length_beside_the_pool_and_the_width_across_it() {
+        // Top view of an elliptic pool: T = 300 + 1700 exp(-(x^2/a^2 + y^2/b^2)), a = 150 um,
+        // b = 60 um; its 1000 K isotherm reaches x = +-a s and y = +-b s, s = sqrt(ln(17/7)).
+        let (a, b) = (150e-6, 60e-6);
+        let field = sample_grid([-300e-6, -150e-6], [300e-6, 150e-6], 201, 101, |p| {
+            300.0 + 1700.0 * (-(p[0] * p[0] / (a * a) + p[1] * p[1] / (b * b))).exp()
+        })
+        .unwrap();
+        let s = (1700.0f64 / 700.0).ln().sqrt();
+        let marks = TopMarks {
+            rear_m: [-a * s, 0.0],
+            front_m: [a * s, 0.0],
+            length_m: 2.0 * a * s,
+            width_m: 2.0 * b * s,
+            section_m: [0.0, 0.0],
+        };
+        let canvas = draw_top_marked(&field, 1000.0, Some(marks), "synthetic top").unwrap();
+        let height = TOP_PX + 40.0 + (PLOT_WIDTH_PX * 0.5).clamp(200.0, 640.0);
+        let axes = Axes::fit(
+            [LEFT_PX, TOP_PX + 40.0, LEFT_PX + PLOT_WIDTH_PX, height],
+            (-300e-6, 300e-6),
+            (-150e-6, 150e-6),
+        );
+        let marked = |p: [f64; 2]| {
+            (-2..=2).any(|dx| {
+                (-2..=2)
+                    .any(|dy| canvas.pixel(p[0] as i64 + dx, p[1] as i64 + dy) == Some(MARK_COLOUR))
+            })
+        };
+        // The length bar runs below the pool (y = -(W/2 + W/4)) from rear to front ...
+        let bar_y = -(0.5 * marks.width_m + 0.25 * marks.width_m);
+        for f in [0.1, 0.3, 0.7, 0.9] {
+            let x = -a * s + f * marks.length_m;
+            assert!(marked(axes.to_px([x, bar_y])), "length bar at x = {x}");
+        }
+        // ... and not beyond its ends.
+        assert!(!marked(axes.to_px([a * s + 20e-6, bar_y])));
+        assert!(!marked(axes.to_px([-a * s - 20e-6, bar_y])));
+        // The width bar crosses the pool at its widest (x = 0) from -W/2 to +W/2.
+        for y in [-0.8 * b * s, -0.3 * b * s, 0.3 * b * s, 0.8 * b * s] {
+            assert!(marked(axes.to_px([0.0, y])), "width bar at y = {y}");
+        }
+        assert!(!marked(axes.to_px([40e-6, 0.5 * b * s])));
     }
 
     #[test]
