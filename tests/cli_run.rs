@@ -113,11 +113,12 @@ fn a_file_that_is_not_a_plan_is_a_clear_error() {
 /// field (`hotm::study::eagar_tsai`, which reproduces the peers' independent solution), where
 /// V = v |dT/dxi| / |grad T| on the tail isotherm at each point's (y, z).
 ///
-/// Observed (30 steps, 20 um): 1,768 points; in the steady part (0.3 mm < x < 1.3 mm, 1,301
-/// points) V <= 1.03 v everywhere, |V - V_exact| median 0.080 v, 90th percentile 0.144 v.
-/// Over all points 5 of 1,768 exceed v and 2 exceed 1.05 v (up to 2.5 v): points at the
-/// pool's edge that solidify in the last step, whose molten neighbours have no solidification
-/// time yet, so the fit is one-sided in time; hence 99.5 % rather than all points.
+/// Observed (30 steps, 20 um): 1,768 points, 28 without V (edge points with neighbours still
+/// molten at the run's end, whose fit would be one-sided in time: they gave up to 2.5 v before
+/// being left out); every V <= 1.027 v, and in the steady part (0.3 mm < x < 1.3 mm, 1,301
+/// points) |V - V_exact| has a median of 0.080 v and a 90th percentile of 0.144 v. Asserted:
+/// every V <= 1.05 v (5 % for the time interpolation of the crossing times over a step of
+/// 0.6 spot radii), at least 97 % of the points with a V, median < 0.12 v, p90 < 0.2 v.
 #[test]
 fn solidification_csv_is_written_and_physical() {
     let text = std::fs::read_to_string("recipes/verify/eagar-tsai.amr")
@@ -188,21 +189,23 @@ fn solidification_csv_is_written_and_physical() {
     let (x, y, z) = (column("x_m"), column("y_m"), column("z_m"));
     let mut rows = 0;
     let mut above_tolerance = 0;
+    let mut undefined = 0;
     let mut steady_errors = Vec::new();
-    let mut steady_fastest: f64 = 0.0;
     let mut exact_by_yz: Vec<((i64, i64), Option<f64>)> = Vec::new();
     for line in lines {
         let cells: Vec<&str> = line.split(',').collect();
         let number = |k: usize| cells[k].parse::<f64>().unwrap();
         assert!(number(rate) > 0.0, "{line}");
-        let v = number(velocity);
         rows += 1;
+        let Ok(v) = cells[velocity].parse::<f64>() else {
+            undefined += 1;
+            continue;
+        };
         if v > 1.05 * scan_speed {
             above_tolerance += 1;
         }
         let (px, py, pz) = (number(x), number(y), number(z));
         if px > 0.3e-3 && px < 1.3e-3 {
-            steady_fastest = steady_fastest.max(v);
             let key = ((py * 1e9).round() as i64, (pz * 1e9).round() as i64);
             let known = exact_by_yz.iter().find(|(k, _)| *k == key).map(|e| e.1);
             let reference = known.unwrap_or_else(|| {
@@ -216,13 +219,10 @@ fn solidification_csv_is_written_and_physical() {
         }
     }
     assert!(rows > 1000, "{rows} solidified points");
+    assert_eq!(above_tolerance, 0, "points above 1.05 v (of {rows})");
     assert!(
-        above_tolerance as f64 <= 0.005 * rows as f64,
-        "{above_tolerance} of {rows} points above 1.05 v"
-    );
-    assert!(
-        steady_fastest <= 1.05 * scan_speed,
-        "steady part: V up to {steady_fastest} m/s against v = {scan_speed} m/s"
+        undefined as f64 <= 0.03 * rows as f64,
+        "{undefined} of {rows} points without V"
     );
     steady_errors.sort_by(f64::total_cmp);
     assert!(steady_errors.len() > 1000, "{}", steady_errors.len());

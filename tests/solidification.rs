@@ -757,3 +757,49 @@ fn isotherm_velocity_behind_rosenthal_source_stays_below_the_scan_speed() {
     assert!(fastest <= 1.02 * source.speed_m_per_s, "fastest {fastest}");
     assert!(median < 0.01, "median error {median} v");
 }
+
+#[test]
+fn isotherm_velocity_is_left_out_next_to_points_still_molten_at_the_end() {
+    // The planar front of the lattice test, stopped while it is half way through: points
+    // within the fit radius of a still-molten point get no V (their fit would be one-sided in
+    // time); the others keep the exact V.
+    let gradient_k_per_m = 2.0e6;
+    let velocity_m_per_s = 0.35;
+    let start_k = THRESHOLDS.liquidus_k + 150.0;
+    let positions = lattice([0.0, 0.0, 0.0], 5.0e-6, [12, 4, 4]);
+    // Front along +x: x = 30 um solidifies at this time.
+    let end_s = (start_k + gradient_k_per_m * 30.0e-6 - THRESHOLDS.solidus_k)
+        / (gradient_k_per_m * velocity_m_per_s);
+    let recorder = run(
+        positions.len(),
+        &uneven_times(1.0e-6, end_s),
+        THRESHOLDS,
+        |p, t| start_k + gradient_k_per_m * (positions[p][0] - velocity_m_per_s * t),
+        |_, _| [gradient_k_per_m, 0.0, 0.0],
+    );
+    assert!(recorder.n_still_molten() > 0 && recorder.n_solidified() > 0);
+    let radius_m = 7.5e-6;
+    let velocities = isotherm_velocities(&positions, &recorder, radius_m, false);
+    let first_molten_x = positions
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| recorder.is_still_molten(*k))
+        .map(|(_, p)| p[0])
+        .fold(f64::INFINITY, f64::min);
+    let (mut kept, mut left_out) = (0, 0);
+    for (point_idx, p) in positions.iter().enumerate() {
+        if recorder.last_event(point_idx).is_none() {
+            assert_eq!(velocities[point_idx], None);
+            continue;
+        }
+        if first_molten_x - p[0] <= radius_m {
+            assert_eq!(velocities[point_idx], None, "point at {p:?}");
+            left_out += 1;
+        } else {
+            let v = velocities[point_idx].unwrap();
+            assert!(relative_error(v, velocity_m_per_s) < 1.0e-9, "{p:?}: {v}");
+            kept += 1;
+        }
+    }
+    assert!(kept > 0 && left_out > 0, "kept {kept}, left out {left_out}");
+}

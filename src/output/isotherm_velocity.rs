@@ -28,8 +28,10 @@
 //! on a line or a plane), the gradient within their span is used (the minimum-norm solution),
 //! which can only make `|b|` smaller, so `V` is then an upper bound. A plan symmetric about
 //! y = 0 also uses the neighbours' mirror images (`mirror_y0`), so points next to the plane
-//! get a two-sided fit. `V` is `None` for a point that did not solidify or whose fitted
-//! gradient is zero.
+//! get a two-sided fit. `V` is `None` for a point that did not solidify, whose fitted
+//! gradient is zero, or that has a still-molten point within the fit's radius at the end of
+//! the record (the isotherm has not passed all its neighbours yet, so the fit would be
+//! one-sided in time: on the Eagar-Tsai recipe such edge points gave up to 2.5 v).
 //!
 //! Cost: one kd-tree query and a 3x3 eigen-decomposition per solidified point.
 
@@ -67,6 +69,16 @@ pub fn isotherm_velocities(
         }
     }
     let tree = KdTree::new(&cloud.iter().map(|c| c.0).collect::<Vec<_>>());
+    let mut molten: Vec<[f64; 3]> = Vec::with_capacity(recorder.n_still_molten());
+    for (point_idx, p) in positions_m.iter().enumerate() {
+        if recorder.is_still_molten(point_idx) {
+            molten.push(*p);
+            if mirror_y0 && p[1] != 0.0 {
+                molten.push([p[0], -p[1], p[2]]);
+            }
+        }
+    }
+    let molten_tree = KdTree::new(&molten);
     let (mut found, mut stack, mut same_pass) = (Vec::new(), Vec::new(), Vec::new());
     for (point_idx, event) in recorder.solidified() {
         let centre = positions_m[point_idx];
@@ -84,8 +96,10 @@ pub fn isotherm_velocities(
             if same_pass.len() >= MIN_NEIGHBOURS || last_try {
                 if let Some((gradient, full_rank)) = arrival_time_gradient(&same_pass, radius) {
                     if full_rank || last_try {
+                        molten_tree.within(centre, radius, &mut found, &mut stack);
                         let norm = gradient.norm();
-                        velocities[point_idx] = (norm > 0.0).then(|| 1.0 / norm);
+                        velocities[point_idx] =
+                            (norm > 0.0 && found.is_empty()).then(|| 1.0 / norm);
                         break;
                     }
                 }

@@ -356,6 +356,13 @@ impl SolidificationRecorder {
         self.last_event.iter().filter(|e| e.is_some()).count()
     }
 
+    /// Whether the point is melted now and not yet below the solidus (false out of range).
+    pub fn is_still_molten(&self, point_idx: usize) -> bool {
+        self.state
+            .get(point_idx)
+            .is_some_and(|s| *s != PointState::Solid)
+    }
+
     /// Number of points melted now and not yet below the solidus.
     pub fn n_still_molten(&self) -> usize {
         self.state
