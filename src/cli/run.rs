@@ -253,7 +253,7 @@ struct RunObserver {
 /// The nodal temperatures at the melt-pool length measurement (`pictures()`): the first
 /// accepted step at or after the measurement track's end (or the run's end), the same rule
 /// and tolerance as the kernel's in-situ measurement, so the top view shows the pool the
-/// length was measured on; `write_melt_pool_pictures` checks the times agree.
+/// length was measured on; `write_melt_pool_pictures` marks L and W only when the times agree.
 struct TopViewSnapshot {
     measure_time_s: f64,
     tolerance_s: f64,
@@ -575,20 +575,11 @@ fn write_melt_pool_pictures(
 
     // Top view at the length measurement: the snapshot the observer took at that step (the
     // end state only if there is none), around the beam there, with L and W marked.
-    let (top_time_s, top_field) = match snapshot {
-        Some((t, field))
-            if (t - pool.length_time_s).abs() <= 1e-12 * plan.time.end_s.max(1e-30) =>
-        {
-            (t, field)
-        }
-        Some((t, _)) => {
-            return Err(format!(
-                "the top-view snapshot at t = {t} s is not the length measurement's step at {} s",
-                pool.length_time_s
-            ))
-        }
-        None => (results.end_time_s, results.temperature_k.as_slice()),
-    };
+    // A snapshot at another time (the kernel's rule changed?) is still drawn, unmarked, with
+    // its own time in the title; only the measurement's own step gets the L and W marks.
+    let (top_time_s, top_field) = snapshot.unwrap_or((results.end_time_s, &results.temperature_k));
+    let at_measurement =
+        (top_time_s - pool.length_time_s).abs() <= 1e-12 * plan.time.end_s.max(1e-30);
     let track = measurement_track(plan);
     let beam = track.map_or(pool.section_m, |tr| {
         let f = ((top_time_s - tr.start_s) / (tr.end_s - tr.start_s)).clamp(0.0, 1.0);
@@ -607,8 +598,9 @@ fn write_melt_pool_pictures(
         sample(top_field, [p[0], p[1], top_z - nudge])
     })
     .map_err(|e| e.to_string())?;
-    let marks =
-        track.and_then(|tr| length_ends(plan, disc, shapes, top_field, &tr, top_time_s, pool));
+    let marks = track
+        .filter(|_| at_measurement)
+        .and_then(|tr| length_ends(plan, disc, shapes, top_field, &tr, top_time_s, pool));
     let title = format!(
         "{}: surface T at t = {:.3} ms",
         plan.scene,
