@@ -235,3 +235,27 @@ fn solidification_csv_is_written_and_physical() {
     assert!(median < 0.12 && p90 < 0.2, "median {median} v, p90 {p90} v");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A probe name that cannot be a CSV column is refused before the discretization is built,
+/// with exit code 1 and the name in the message.
+#[test]
+fn a_bad_probe_name_is_refused_before_the_build() {
+    let text = std::fs::read_to_string("recipes/verify/eagar-tsai.amr")
+        .unwrap()
+        .replace(
+            "melt_pool(isotherm = 1563 K)",
+            "melt_pool(isotherm = 1563 K)\n    probe(name = \"side 50um\", at = (0.7 mm, 50 um, 0 mm))",
+        );
+    assert!(text.contains("side 50um"));
+    let dir = std::env::temp_dir().join(format!("hotm-badprobe-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let recipe = dir.join("et.amr");
+    std::fs::write(&recipe, text).unwrap();
+    let out = hotm().arg("run").arg(&recipe).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("`side 50um`"), "{stderr}");
+    // Not the observer's late "cannot prepare outputs" (after the build).
+    assert!(!stderr.contains("cannot prepare outputs"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -49,6 +49,18 @@ pub fn run(args: &RunArgs) -> u8 {
         Ok(plan) => plan,
         Err(code) => return code,
     };
+    // Probe names become CSV column names: refuse a bad one now, not after the build.
+    let probe_names: Vec<&str> = plan
+        .outputs
+        .probes
+        .iter()
+        .map(|p| p.name.as_str())
+        .collect();
+    if let Err(e) = ProbeHistory::new(&probe_names) {
+        eprintln!("error: {e}");
+        eprintln!("  help: name probes with letters, digits, `_`, `-` or `.`, each name once");
+        return 1;
+    }
     let limit = match args.max_memory {
         Some(text) => match memory::parse_size(text) {
             Some(bytes) => Some(bytes),
