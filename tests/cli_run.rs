@@ -107,10 +107,18 @@ fn a_file_that_is_not_a_plan_is_a_clear_error() {
     std::fs::remove_file(&path).unwrap();
 }
 
-/// `output { solidification() }` writes one row per material point that melted and solidified:
-/// positive cooling rates, and solidification velocities that are typically below the scan
-/// speed (V = v cos(theta) <= v on a steady pool). FIXME: the largest V is 1.65 v (noise in the
-/// gradient at the pool's tail); the median is asserted, not the maximum.
+/// `output { solidification() }` writes one row per material point that melted and solidified,
+/// with positive cooling rates and a solidification velocity V that cannot exceed the scan
+/// speed v on a steady pool (V = v cos(theta)). Reference: the exact quasi-steady Eagar-Tsai
+/// field (`hotm::study::eagar_tsai`, which reproduces the peers' independent solution), where
+/// V = v |dT/dxi| / |grad T| on the tail isotherm at each point's (y, z).
+///
+/// Observed (30 steps, 20 um): 1,768 points, 28 without V (edge points with neighbours still
+/// molten at the run's end, whose fit would be one-sided in time: they gave up to 2.5 v before
+/// being left out); every V <= 1.027 v, and in the steady part (0.3 mm < x < 1.3 mm, 1,301
+/// points) |V - V_exact| has a median of 0.080 v and a 90th percentile of 0.144 v. Asserted:
+/// every V <= 1.05 v (5 % for the time interpolation of the crossing times over a step of
+/// 0.6 spot radii), at least 97 % of the points with a V, median < 0.12 v, p90 < 0.2 v.
 #[test]
 fn solidification_csv_is_written_and_physical() {
     let text = std::fs::read_to_string("recipes/verify/eagar-tsai.amr")
@@ -137,27 +145,117 @@ fn solidification_csv_is_written_and_physical() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    let plan: hotm::plan::Plan =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    let exact = hotm::study::eagar_tsai::EagarTsai::from_plan(&plan)
+        .unwrap()
+        .solution()
+        .unwrap();
+    let scan_speed = exact.inputs.speed_m_per_s;
+    let solidus_k = 1563.0;
+    // Exact V on the tail isotherm at (y, z): the crossing behind the hottest point, found by
+    // bisection; the gradient by central differences (0.1 um).
+    let exact_velocity = |y: f64, z: f64| -> Option<f64> {
+        let t = |xi: f64, y: f64, z: f64| exact.temperature(xi, y, z);
+        let hottest = (0..=80)
+            .map(|k| -300e-6 + 4e-6 * k as f64)
+            .max_by(|a, b| t(*a, y, z).total_cmp(&t(*b, y, z)))?;
+        let (mut cold, mut hot) = (-600e-6, hottest);
+        if t(hot, y, z) < solidus_k || t(cold, y, z) >= solidus_k {
+            return None;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (cold + hot);
+            if t(mid, y, z) >= solidus_k {
+                hot = mid;
+            } else {
+                cold = mid;
+            }
+        }
+        let xi = 0.5 * (cold + hot);
+        let h = 1e-7;
+        let g = [
+            (t(xi + h, y, z) - t(xi - h, y, z)) / (2.0 * h),
+            (t(xi, y + h, z) - t(xi, y - h, z)) / (2.0 * h),
+            (t(xi, y, z + h) - t(xi, y, z - h)) / (2.0 * h),
+        ];
+        Some(scan_speed * g[0].abs() / (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+    };
     let csv = std::fs::read_to_string(dir.join("solidification.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let (rate, velocity) = (column("cooling_rate_K_per_s"), column("velocity_m_per_s"));
-    let mut velocities = Vec::new();
+    let (x, y, z) = (column("x_m"), column("y_m"), column("z_m"));
     let mut rows = 0;
+    let mut above_tolerance = 0;
+    let mut undefined = 0;
+    let mut steady_errors = Vec::new();
+    let mut exact_by_yz: Vec<((i64, i64), Option<f64>)> = Vec::new();
     for line in lines {
         let cells: Vec<&str> = line.split(',').collect();
-        assert!(cells[rate].parse::<f64>().unwrap() > 0.0, "{line}");
-        if let Ok(v) = cells[velocity].parse::<f64>() {
-            velocities.push(v);
-        }
+        let number = |k: usize| cells[k].parse::<f64>().unwrap();
+        assert!(number(rate) > 0.0, "{line}");
         rows += 1;
+        let Ok(v) = cells[velocity].parse::<f64>() else {
+            undefined += 1;
+            continue;
+        };
+        if v > 1.05 * scan_speed {
+            above_tolerance += 1;
+        }
+        let (px, py, pz) = (number(x), number(y), number(z));
+        if px > 0.3e-3 && px < 1.3e-3 {
+            let key = ((py * 1e9).round() as i64, (pz * 1e9).round() as i64);
+            let known = exact_by_yz.iter().find(|(k, _)| *k == key).map(|e| e.1);
+            let reference = known.unwrap_or_else(|| {
+                let value = exact_velocity(py, pz);
+                exact_by_yz.push((key, value));
+                value
+            });
+            if let Some(reference) = reference {
+                steady_errors.push((v - reference).abs() / scan_speed);
+            }
+        }
     }
-    assert!(rows > 100, "{rows} solidified points");
-    velocities.sort_by(f64::total_cmp);
-    let median = velocities[velocities.len() / 2];
+    assert!(rows > 1000, "{rows} solidified points");
+    assert_eq!(above_tolerance, 0, "points above 1.05 v (of {rows})");
     assert!(
-        median > 0.0 && median < 0.4,
-        "median V {median} m/s against scan speed 0.4 m/s"
+        undefined as f64 <= 0.03 * rows as f64,
+        "{undefined} of {rows} points without V"
     );
+    steady_errors.sort_by(f64::total_cmp);
+    assert!(steady_errors.len() > 1000, "{}", steady_errors.len());
+    let median = steady_errors[steady_errors.len() / 2];
+    let p90 = steady_errors[steady_errors.len() * 9 / 10];
+    eprintln!(
+        "V against Eagar-Tsai: {} points, median error {median:.3} v, p90 {p90:.3} v",
+        steady_errors.len()
+    );
+    assert!(median < 0.12 && p90 < 0.2, "median {median} v, p90 {p90} v");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A probe name that cannot be a CSV column is refused before the discretization is built,
+/// with exit code 1 and the name in the message.
+#[test]
+fn a_bad_probe_name_is_refused_before_the_build() {
+    let text = std::fs::read_to_string("recipes/verify/eagar-tsai.amr")
+        .unwrap()
+        .replace(
+            "melt_pool(isotherm = 1563 K)",
+            "melt_pool(isotherm = 1563 K)\n    probe(name = \"side 50um\", at = (0.7 mm, 50 um, 0 mm))",
+        );
+    assert!(text.contains("side 50um"));
+    let dir = std::env::temp_dir().join(format!("hotm-badprobe-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let recipe = dir.join("et.amr");
+    std::fs::write(&recipe, text).unwrap();
+    let out = hotm().arg("run").arg(&recipe).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("`side 50um`"), "{stderr}");
+    // Not the observer's late "cannot prepare outputs" (after the build).
+    assert!(!stderr.contains("cannot prepare outputs"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

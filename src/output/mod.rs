@@ -4,9 +4,11 @@
 pub mod atomic;
 pub mod convergence_png;
 pub mod csv;
+pub mod isotherm_velocity;
 pub mod melt_pool_png;
 pub mod picture;
 pub mod process_map_png;
+pub mod probes_png;
 pub mod pvd;
 pub mod scan_png;
 pub mod solidification;
