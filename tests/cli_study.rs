@@ -33,6 +33,12 @@ fn eagar_tsai_errors_fall_with_refinement_and_the_files_are_written() {
             "recipes/verify/eagar-tsai.amr",
             "--levels",
             "3",
+            // Factor 2, not the default sqrt 2: the octree's root grid rounds the number of
+            // root cells per axis, so a level at 20.03 um gets 25 um cells in z where 20 um
+            // gets 16.7 um (docs/convergence.md, "A known irregularity"); factor-2 levels keep
+            // the same root grid and make a clean sequence.
+            "--ratio",
+            "2",
             "--threads",
             "1",
             "--json",
@@ -69,15 +75,16 @@ fn eagar_tsai_errors_fall_with_refinement_and_the_files_are_written() {
         let largest = errors.values().map(|e| f(e).abs()).fold(0.0f64, f64::max);
         assert!((f(&level["max_error"]) - largest).abs() < 1e-15);
     }
-    // Coarsest first; spacing and step refined together by sqrt 2; the finest level is the
-    // recipe's own 20 um and 0.6 spot radii (85 um spot at 0.4 m/s: 127.5 us).
+    // Coarsest first; spacing and step refined together by 2; the finest level is the
+    // recipe's own spacing, radius / 6 = 85/6 um, and step, a beam travel of 1.275 spacings
+    // at 0.4 m/s: 1.275 * 85/6 um / 0.4 m/s = 45.16 us.
     let spacing: Vec<f64> = levels.iter().map(|l| f(&l["spacing_m"])).collect();
     let step: Vec<f64> = levels.iter().map(|l| f(&l["step_s"])).collect();
-    assert!((spacing[2] - 20e-6).abs() < 1e-12, "{spacing:?}");
-    assert!((step[2] - 127.5e-6).abs() < 1e-9, "{step:?}");
+    assert!((spacing[2] - 85e-6 / 6.0).abs() < 1e-12, "{spacing:?}");
+    assert!((step[2] - 1.275 * 85e-6 / 6.0 / 0.4).abs() < 1e-9, "{step:?}");
     for k in 0..2 {
         let r = spacing[k] / spacing[k + 1];
-        assert!((r - 2f64.sqrt()).abs() < 1e-9, "spacing ratio {r}");
+        assert!((r - 2.0).abs() < 1e-9, "spacing ratio {r}");
         assert!((step[k] / step[k + 1] - r).abs() < 1e-9, "step ratio");
     }
     // The reference is the quasi-steady Eagar-Tsai solution (src/study/eagar_tsai.rs, equal
@@ -141,10 +148,10 @@ fn png_size(path: &Path) -> (u32, u32) {
 fn recipe_without_reference(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string("recipes/verify/eagar-tsai.amr").unwrap();
     assert!(text.contains("reference = eagar_tsai"));
-    assert!(text.contains("finest = radius / 4.25"));
+    assert!(text.contains("finest = radius / 6"));
     let text = text
         .replace("reference = eagar_tsai", "")
-        .replace("finest = radius / 4.25", "finest = radius / 2.125");
+        .replace("finest = radius / 6", "finest = radius / 2.125");
     let path = dir.join("no-reference.amr");
     std::fs::write(&path, text).unwrap();
     path
