@@ -1,7 +1,8 @@
 //! The compiler's size estimate (`plan.estimate`, an analytic model of the octree made before
 //! anything is built) against the kernel's count of the octree it would really build
-//! (`kernel::build::estimate_counts`), on the AM-Bench and example recipes: within a third
-//! either way (measured: 0.88-0.95 of the nodes, 0.98-1.06 of the material points).
+//! (`kernel::build::estimate_counts`), on every recipe in `recipes/`: within 5 % either way
+//! (measured 2026-12-14: 0.97-1.00 of the nodes and of the material points; the estimate
+//! counts the tree before the kernel's 2:1 balance, which adds up to 3 %).
 
 use hotm::FsWorld;
 
@@ -9,16 +10,25 @@ use hotm::FsWorld;
 fn compiler_estimate_is_close_to_the_octree_count() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut report = Vec::new();
-    for recipe in [
-        "recipes/amb2018-02/case-a.amr",
-        "recipes/verify/eagar-tsai.amr",
-        "recipes/examples/meander.amr",
-        "recipes/examples/path.amr",
-    ] {
-        let path = root.join(recipe);
-        if !path.exists() {
-            continue;
+    let mut recipes: Vec<std::path::PathBuf> = Vec::new();
+    let mut folders = vec![root.join("recipes")];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).expect("recipes/ is readable") {
+            let path = entry.expect("a directory entry").path();
+            if path.is_dir() {
+                folders.push(path);
+            } else if path.extension().is_some_and(|e| e == "amr") {
+                recipes.push(path);
+            }
         }
+    }
+    recipes.sort();
+    for path in recipes {
+        let recipe = path
+            .strip_prefix(root)
+            .unwrap_or(&path)
+            .display()
+            .to_string();
         let compiled =
             hotm::compile_file(&FsWorld, &path, &[], None).unwrap_or_else(|e| panic!("{e}"));
         let plan = compiled.plan.unwrap_or_else(|| {
@@ -31,15 +41,7 @@ fn compiler_estimate_is_close_to_the_octree_count() {
             hotm::kernel::build::estimate_counts(&plan).unwrap_or_else(|e| panic!("{e:?}"));
         let node_ratio = plan.estimate.nodes as f64 / counts.nodes as f64;
         let point_ratio = plan.estimate.material_points as f64 / counts.material_points as f64;
-        // FIXME: the analytic model over-counts material points for a refined band narrower
-        // than the transition layers around it (the Eagar-Tsai recipe's 40 um band: 1.50 of
-        // the octree's points, measured 2026-12-14); asserted as today's behaviour until the
-        // model counts transition leaves the way `kernel::points` does.
-        let bounds = if recipe.ends_with("eagar-tsai.amr") {
-            0.75..=1.6
-        } else {
-            0.75..=1.33
-        };
+        let bounds = 0.95..=1.05;
         for (what, ratio) in [("nodes", node_ratio), ("material points", point_ratio)] {
             assert!(
                 bounds.contains(&ratio),

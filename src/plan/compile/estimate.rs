@@ -1,17 +1,23 @@
 //! Size and memory estimates of a plan, made before anything is allocated, so that `hotm plan`
 //! can report them and a run can refuse a scene that does not fit in memory.
 //!
-//! Model (an analytic estimate of the kernel's octree, not its exact count; the kernel's own
-//! `kernel::build::estimate_counts` builds the tree): the kernel splits a cell of edge 2h
-//! while its nearest point lies within `refine_within` + 2h of the laser-on path (in the plane
-//! of the top face, and to the same depth below it), so cells of spacing <= h_k fill the region
-//! within d_k = `refine_within` + 4 h_k (at least one cell wider than the finer level, the 2:1
-//! balance); the coarsest level fills the rest of the box. The in-plane distance to the path
-//! is computed on a grid of at most 256 x 256 cells over the path's neighbourhood. Material
-//! points = cells x n^3 (n points per cell edge, 2 when the plan leaves it to the kernel);
-//! nodes = cells plus the face layers (S / (2 h^2) for a face of area S at spacing h).
-//! Measured against the kernel's octree (`tests/estimate_vs_octree.rs`) on the AM-Bench,
-//! Eagar-Tsai and example recipes: 0.88-0.95 of its nodes, 0.98-1.06 of its material points.
+//! Model: the kernel's octree (`kernel::points::octree`) counted on its own lattice before its
+//! 2:1 balance, without building it ([`lattice_counts`]: its refinement rule is a product of
+//! an in-plane and a depth condition, so only a quadtree of the top face is walked and the
+//! 3D counts are products). Measured against the kernel's octree
+//! (`tests/estimate_vs_octree.rs`, every recipe in `recipes/`): 0.97-1.00 of its nodes and
+//! material points, the difference being the cells the balance adds (it under-counts by at
+//! most 3 % there; `hotm run` re-checks memory on the octree's own count). Scenes whose top
+//! face would need more than [`MAX_TOP_FACE_CELLS`] cells fall back to the band model below,
+//! which over-counts (1.0-1.6x the octree's points, more for bands narrower than their
+//! transition layers): the kernel splits a cell of edge 2h while its nearest point lies within
+//! `refine_within` + 2h of the laser-on path (in the plane of the top face, and to the same
+//! depth below it), so cells of spacing <= h_k fill the region within d_k = `refine_within` +
+//! 4 h_k (at least one cell wider than the finer level, the 2:1 balance); the coarsest level
+//! fills the rest of the box. The in-plane distance to the path is computed on a grid of at
+//! most 256 x 256 cells over the path's neighbourhood. Material points = cells x n^3 (n points
+//! per cell edge, 2 when the plan leaves it to the kernel); nodes = cells plus the face layers
+//! (S / (2 h^2) for a face of area S at spacing h).
 //! Memory: 1.5 kB per material point and 0.5 kB per node (shape functions, neighbour lists,
 //! state).
 
@@ -37,6 +43,32 @@ pub fn estimate(domain: &Domain, resolution: &Resolution, segments: &[Segment]) 
     {
         return Estimate::default();
     }
+    let (cells, nodes) = lattice_counts(min, max, resolution, segments)
+        .unwrap_or_else(|| band_model(min, max, resolution, segments));
+    let per_edge = f64::from(
+        resolution
+            .points_per_cell_edge
+            .unwrap_or(DEFAULT_POINTS_PER_CELL_EDGE),
+    );
+    let nodes = nodes.round();
+    let material_points = (cells * per_edge.powi(3)).round();
+    let memory = material_points * BYTES_PER_MATERIAL_POINT as f64 + nodes * BYTES_PER_NODE as f64;
+    Estimate {
+        nodes: nodes as u64,
+        material_points: material_points as u64,
+        memory_bytes: memory as u64,
+    }
+}
+
+/// Cells and nodes from the band model (see the module doc), for scenes too large for
+/// [`lattice_counts`]: the regions of each spacing as widened bands around the path.
+fn band_model(
+    min: [f64; 3],
+    max: [f64; 3],
+    resolution: &Resolution,
+    segments: &[Segment],
+) -> (f64, f64) {
+    let size = [max[0] - min[0], max[1] - min[1], max[2] - min[2]];
     let volume = size[0] * size[1] * size[2];
     let mut spacings = vec![resolution.finest_m];
     while let Some(&last) = spacings.last() {
@@ -95,19 +127,211 @@ pub fn estimate(domain: &Domain, resolution: &Resolution, segments: &[Segment]) 
         cells += level_volume / (h * h * h);
         face_nodes += top / (2.0 * h * h);
     }
-    let per_edge = f64::from(
-        resolution
-            .points_per_cell_edge
-            .unwrap_or(DEFAULT_POINTS_PER_CELL_EDGE),
-    );
-    let nodes = (cells + face_nodes).round();
-    let material_points = (cells * per_edge.powi(3)).round();
-    let memory = material_points * BYTES_PER_MATERIAL_POINT as f64 + nodes * BYTES_PER_NODE as f64;
-    Estimate {
-        nodes: nodes as u64,
-        material_points: material_points as u64,
-        memory_bytes: memory as u64,
+    (cells, cells + face_nodes)
+}
+
+/// Transition cells of the kernel's refinement rule (`kernel::points::DEFAULT_TRANSITION_CELLS`):
+/// a cell of spacing h is split while within `refine_within + TRANSITION_CELLS * h` of the path.
+const TRANSITION_CELLS: f64 = 1.0;
+
+/// Largest number of top-face cells the lattice count visits before giving up (then the band
+/// model is used: it over-counts, which errs on the safe side for the memory check). Two
+/// million top-face cells stand for a tree far beyond any memory: the count stays cheap.
+const MAX_TOP_FACE_CELLS: usize = 2_000_000;
+
+/// Leaves and nodes of the kernel's octree before its 2:1 balance, counted on the same
+/// lattice (`kernel::points::octree`: root cells near `coarsest`, levels halving down to near
+/// `finest`, a cell split while its box lies within `refine_within + h` of a laser-on segment
+/// in the top-face plane and its top within `refine_within + h` of the top face, h = its
+/// longest edge). The rule is a product of an in-plane and a depth condition, each true of a
+/// cell's parent when true of the cell, so the cells that exist at level l are the children of
+/// (top-face cells split at l - 1) x (depth layers split at l - 1): only a quadtree of the top
+/// face is walked, never the 3D tree. Nodes (every corner of every cell, deduplicated) are the
+/// same products of corner counts. None when the walk would exceed [`MAX_TOP_FACE_CELLS`].
+fn lattice_counts(
+    min: [f64; 3],
+    max: [f64; 3],
+    resolution: &Resolution,
+    segments: &[Segment],
+) -> Option<(f64, f64)> {
+    let side = [0, 1, 2].map(|a| max[a] - min[a]);
+    // The kernel's root grid (`RootGrid::new`).
+    let (finest, coarsest) = (resolution.finest_m, resolution.coarsest_m);
+    let mut levels = (coarsest / finest).log2().round().max(0.0) as i32;
+    let thinnest = side.iter().cloned().fold(f64::INFINITY, f64::min);
+    while levels > 0 && finest * f64::powi(2.0, levels) > thinnest {
+        levels -= 1;
     }
+    if levels > 15 {
+        return None;
+    }
+    let max_level = levels as u32;
+    let root_edge = finest * f64::powi(2.0, levels);
+    let n_roots = side.map(|s| (s / root_edge).round().max(1.0) as u64);
+    let fine_units = n_roots.map(|n| n << max_level);
+    // A lattice coordinate exactly as the kernel computes it (far faces exact).
+    let coordinate = |axis: usize, fine: u64| {
+        if fine >= fine_units[axis] {
+            max[axis]
+        } else if fine == 0 {
+            min[axis]
+        } else {
+            min[axis] + side[axis] * (fine as f64 / fine_units[axis] as f64)
+        }
+    };
+    let spacing = |level: u32| {
+        let size = (1u64 << (max_level - level)) as f64;
+        (0..3)
+            .map(|a| side[a] / fine_units[a] as f64 * size)
+            .fold(0.0, f64::max)
+    };
+    let within = resolution.refine_within_m;
+    let paths: Vec<[f64; 4]> = segments
+        .iter()
+        .filter(|s| s.laser_on)
+        .map(|s| [s.from[0], s.from[1], s.to[0], s.to[1]])
+        .collect();
+    let n_levels = max_level as usize + 1;
+    // Depth layers (counted from the top) split at each level.
+    let split_layers: Vec<u64> = (0..n_levels as u32)
+        .map(|level| {
+            if level == max_level || paths.is_empty() {
+                return 0;
+            }
+            let size = 1u64 << (max_level - level);
+            let n_layers = n_roots[2] << level;
+            let reach = max[2] - within - TRANSITION_CELLS * spacing(level);
+            // A layer is split unless its top lies below the reach (`RefinementBand::meets`).
+            (0..n_layers)
+                .take_while(|k| coordinate(2, fine_units[2] - k * size) >= reach)
+                .count() as u64
+        })
+        .collect();
+    // Walk the top-face quadtree: cells split per level, and their corners.
+    let mut split_cells = vec![0u64; n_levels];
+    let mut corners_existing: Vec<std::collections::HashSet<(u64, u64)>> =
+        vec![Default::default(); n_levels];
+    let mut corners_split: Vec<std::collections::HashSet<(u64, u64)>> =
+        vec![Default::default(); n_levels];
+    let mut visited = 0usize;
+    let all: Vec<usize> = (0..paths.len()).collect();
+    let mut stack: Vec<(u32, u64, u64, Vec<usize>)> = Vec::new();
+    for j in 0..n_roots[1] {
+        for i in 0..n_roots[0] {
+            stack.push((0, i, j, all.clone()));
+        }
+    }
+    while let Some((level, i, j, candidates)) = stack.pop() {
+        visited += 1;
+        if visited > MAX_TOP_FACE_CELLS {
+            return None;
+        }
+        let l = level as usize;
+        for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            corners_existing[l].insert((i + di, j + dj));
+        }
+        if level == max_level || split_layers[l] == 0 {
+            continue;
+        }
+        let size = 1u64 << (max_level - level);
+        let lo = [coordinate(0, i * size), coordinate(1, j * size)];
+        let hi = [coordinate(0, (i + 1) * size), coordinate(1, (j + 1) * size)];
+        let reach = within + TRANSITION_CELLS * spacing(level);
+        // Segments near this cell: the only ones its children can be near.
+        let near: Vec<usize> = candidates
+            .into_iter()
+            .filter(|&s| segment_rectangle_distance(paths[s], lo, hi) <= reach)
+            .collect();
+        if near.is_empty() {
+            continue;
+        }
+        split_cells[l] += 1;
+        for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            corners_split[l].insert((i + di, j + dj));
+        }
+        for (ci, cj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            stack.push((level + 1, 2 * i + ci, 2 * j + cj, near.clone()));
+        }
+    }
+    let (mut leaves, mut nodes) = (0.0, 0.0);
+    let mut existing_layers = n_roots[2];
+    let mut existing_cells = n_roots[0] * n_roots[1];
+    for l in 0..n_levels {
+        if existing_cells == 0 || existing_layers == 0 {
+            break;
+        }
+        let (split_c, split_z) = (split_cells[l], split_layers[l]);
+        let split_z = if split_c == 0 { 0 } else { split_z };
+        leaves += (existing_cells * existing_layers) as f64 - (split_c * split_z) as f64;
+        nodes += corners_existing[l].len() as f64 * (existing_layers + 1) as f64;
+        if split_z > 0 {
+            nodes -= corners_split[l].len() as f64 * (split_z + 1) as f64;
+        }
+        existing_cells = 4 * split_c;
+        existing_layers = 2 * split_z;
+    }
+    Some((leaves, nodes))
+}
+
+/// Exact distance between a segment (x0, y0, x1, y1) and a rectangle in the plane (as
+/// `kernel::points::octree` computes it; the plan does not depend on the kernel): zero when
+/// they meet, otherwise the smallest endpoint-to-rectangle or corner-to-segment distance.
+fn segment_rectangle_distance(s: [f64; 4], lo: [f64; 2], hi: [f64; 2]) -> f64 {
+    let (a, b) = ([s[0], s[1]], [s[2], s[3]]);
+    if segment_meets_rectangle(a, b, lo, hi) {
+        return 0.0;
+    }
+    let mut d = point_rectangle_distance(a, lo, hi).min(point_rectangle_distance(b, lo, hi));
+    for corner in [
+        [lo[0], lo[1]],
+        [hi[0], lo[1]],
+        [lo[0], hi[1]],
+        [hi[0], hi[1]],
+    ] {
+        d = d.min(point_segment_distance(corner, a, b));
+    }
+    d
+}
+
+fn point_rectangle_distance(p: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> f64 {
+    let dx = (lo[0] - p[0]).max(0.0).max(p[0] - hi[0]);
+    let dy = (lo[1] - p[1]).max(0.0).max(p[1] - hi[1]);
+    dx.hypot(dy)
+}
+
+fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a[0] + t * ab[0] - p[0]).hypot(a[1] + t * ab[1] - p[1])
+}
+
+/// Does the segment a-b cross the rectangle (Liang-Barsky clipping)?
+fn segment_meets_rectangle(a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> bool {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for axis in 0..2 {
+        let d = b[axis] - a[axis];
+        if d == 0.0 {
+            if a[axis] < lo[axis] || a[axis] > hi[axis] {
+                return false;
+            }
+        } else {
+            let (mut ta, mut tb) = ((lo[axis] - a[axis]) / d, (hi[axis] - a[axis]) / d);
+            if ta > tb {
+                std::mem::swap(&mut ta, &mut tb);
+            }
+            t0 = t0.max(ta);
+            t1 = t1.min(tb);
+            if t0 > t1 {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// In-plane distance from every cell centre of a grid over the top face to the nearest
@@ -275,15 +499,49 @@ mod tests {
 
     #[test]
     fn uniform_resolution_counts_cells() {
-        // finest == coarsest: the whole 1 mm cube at 0.1 mm is 1000 cells; nodes n^3 + 3 n^2
-        // = 1300 (the exact (n + 1)^3 is 1331).
+        // finest == coarsest: the whole 1 mm cube at 0.1 mm is 1000 cells and (n + 1)^3 = 1331
+        // nodes; the band model's face layers give n^3 + 3 n^2 = 1300.
         let e = estimate(&domain(1e-3, 1e-3), &resolution(1e-4, 1e-4, 0.0), &[]);
         assert_eq!(e.material_points, 1000);
-        assert_eq!(e.nodes, 1300);
+        assert_eq!(e.nodes, 1331);
+        let (min, max) = domain(1e-3, 1e-3).shape.bounds();
+        let (cells, nodes) = band_model(min, max, &resolution(1e-4, 1e-4, 0.0), &[]);
+        assert_eq!((cells.round(), nodes.round()), (1000.0, 1300.0));
     }
 
     #[test]
-    fn refined_band_matches_the_stadium_volume() {
+    fn one_refined_level_is_counted_on_the_lattice() {
+        // A 1.6 x 1.6 x 0.8 mm box at 0.2 mm (8 x 8 x 4 roots) refined once to 0.1 mm within
+        // 50 um of a track along y = 0 across the box. A root is split when its box lies
+        // within 50 um + h = 0.25 mm of the track in the plane (the 4 rows of roots with
+        // y in -0.4..0.4 mm) and its top within 0.25 mm of the top face (2 layers): 64 roots
+        // become 512 leaves, 192 roots stay. Nodes: the 9 x 9 x 5 root corners minus the
+        // 9 x 5 x 3 corners of the split block, plus the 17 x 9 x 5 corners of the fine block.
+        let seg = Segment {
+            from: [-0.8e-3, 0.0, 0.0],
+            to: [0.8e-3, 0.0, 0.0],
+            start_s: 0.0,
+            end_s: 1e-3,
+            power_w: 100.0,
+            laser_on: true,
+        };
+        let d = Domain {
+            shape: Shape::Box {
+                min_m: [-0.8e-3, -0.8e-3, -0.8e-3],
+                max_m: [0.8e-3, 0.8e-3, 0.0],
+            },
+            ..domain(1e-3, 1e-3)
+        };
+        let e = estimate(&d, &resolution(1e-4, 2e-4, 0.0), &[seg]);
+        let split_roots = 4 * 8 * 2;
+        assert_eq!(
+            e.material_points,
+            (8 * 8 * 4 - split_roots + 8 * split_roots) as u64
+        );
+    }
+
+    #[test]
+    fn band_model_matches_the_stadium_volume() {
         // A 2 mm track, refine_within 0.1 mm, h0 = 25 um: the fine band reaches
         // d = 0.1 mm + 4 h0 = 0.2 mm, a stadium of area 2 d L + pi d^2 in the plane, d deep.
         // Its cells at h0 replace cells at 50 um: that many more cells than the uniform body.
@@ -295,27 +553,32 @@ mod tests {
             power_w: 100.0,
             laser_on: true,
         };
-        let uniform = estimate(
-            &domain(4e-3, 1e-3),
+        let (min, max) = domain(4e-3, 1e-3).shape.bounds();
+        let (uniform, _) = band_model(
+            min,
+            max,
             &resolution(5e-5, 5e-5, 0.0),
             std::slice::from_ref(&seg),
         );
-        let refined = estimate(&domain(4e-3, 1e-3), &resolution(2.5e-5, 5e-5, 1e-4), &[seg]);
+        let (refined, refined_nodes) = band_model(
+            min,
+            max,
+            &resolution(2.5e-5, 5e-5, 1e-4),
+            std::slice::from_ref(&seg),
+        );
         let d = 1e-4 + 4.0 * 2.5e-5;
         let stadium_m3 = (2.0 * d * 2e-3 + std::f64::consts::PI * d * d) * d;
         let expected = stadium_m3 / 2.5e-5f64.powi(3) - stadium_m3 / 5e-5f64.powi(3);
-        let added = refined.material_points as f64 - uniform.material_points as f64;
+        let added = refined - uniform;
         assert!(
             (added - expected).abs() < 0.05 * expected,
             "added {added}, expected {expected}"
         );
-        assert!(
-            refined.nodes > refined.material_points,
-            "one point per cell here, and face nodes on top"
-        );
+        assert!(refined_nodes > refined, "face nodes on top of the cells");
+        let e = estimate(&domain(4e-3, 1e-3), &resolution(2.5e-5, 5e-5, 1e-4), &[seg]);
         assert_eq!(
-            refined.memory_bytes,
-            refined.nodes * BYTES_PER_NODE + refined.material_points * BYTES_PER_MATERIAL_POINT
+            e.memory_bytes,
+            e.nodes * BYTES_PER_NODE + e.material_points * BYTES_PER_MATERIAL_POINT
         );
     }
 }
