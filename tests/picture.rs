@@ -2,8 +2,8 @@
 //! font, colour maps end at matplotlib's published end colours, ticks are round, PNGs decode.
 
 use hotm::output::picture::{
-    draw_colour_bar, length_label, nice_ticks, text_width, tick_label, Axes, AxisUnit, Canvas,
-    ColourMap, Rgb,
+    bar_ticks, draw_colour_bar, length_label, nice_ticks, text_width, tick_label, Axes, AxisUnit,
+    Canvas, ColourMap, Rgb,
 };
 
 fn decode(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
@@ -209,6 +209,35 @@ fn ticks_are_round_and_cover_the_range() {
     assert_eq!(tick_label(1.5, 0.5), "1.5");
     assert_eq!(tick_label(1000.0, 500.0), "1000");
     assert_eq!(tick_label(-1e-17, 0.2), "0.0");
+    assert_eq!(tick_label(0.75, 0.25), "0.75");
+    assert_eq!(tick_label(75.0, 25.0), "75");
+    assert_eq!(tick_label(0.5, 0.1 + 0.2 - 0.1), "0.5");
+}
+
+#[test]
+fn colour_bar_ticks_are_four_to_seven_with_round_ends() {
+    // The depth bar of the issue: 0..120 um had ticks 0, 50, 100 only.
+    assert_eq!(
+        bar_ticks(0.0, 120.0),
+        vec![0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 120.0]
+    );
+    assert_eq!(bar_ticks(0.0, 1.0), vec![0.0, 0.25, 0.5, 0.75, 1.0]);
+    assert_eq!(bar_ticks(0.0, 3.75), vec![0.0, 1.0, 2.0, 3.0]);
+    assert_eq!(bar_ticks(2.0, 2.0), vec![2.0]);
+    // Any range: 4 to 7 ticks, equally spaced, inside the range.
+    let mut lo = -3.7;
+    for k in 0..2000 {
+        let span = 10f64.powf(-4.0 + 9.0 * ((k * 7919) % 2000) as f64 / 2000.0);
+        lo = (lo * 1.37 + 0.61) % 5.0;
+        let (a, b) = (lo * span, lo * span + span);
+        let t = bar_ticks(a, b);
+        assert!((4..=7).contains(&t.len()), "{a}..{b}: {t:?}");
+        let step = t[1] - t[0];
+        assert!(t
+            .windows(2)
+            .all(|w| ((w[1] - w[0]) - step).abs() < 1e-9 * step));
+        assert!(t[0] >= a - 1e-9 * step && *t.last().unwrap() <= b + 1e-9 * step);
+    }
     assert_eq!(length_label(5e-4), "500 µm");
     assert_eq!(length_label(2e-3), "2 mm");
     assert_eq!(AxisUnit::for_extent_m(4e-3), AxisUnit::Millimetre);

@@ -20,13 +20,54 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     (first..=last).map(|k| k as f64 * step).collect()
 }
 
-/// A tick label: as few decimals as the step needs.
+/// Ticks of a colour bar over [lo, hi]: 4 to 7 round values (steps of 1, 2, 2.5 or 5 times a
+/// power of ten), with both ends among them when a step allows it, else as many ends as
+/// possible, then the count nearest 5. `nice_ticks(lo, hi, 5)` alone can leave 2 or 3 ticks
+/// (0..120 gave 0, 50, 100).
+pub fn bar_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !lo.is_finite() || !hi.is_finite() || hi <= lo {
+        return vec![lo];
+    }
+    let top = 10f64.powf(((hi - lo) / 3.0).log10().floor());
+    let mut best: Option<(usize, usize, Vec<f64>)> = None;
+    for power in [top / 10.0, top] {
+        for m in [1.0, 2.0, 2.5, 5.0] {
+            let step = m * power;
+            let first = (lo / step - 1e-9).ceil() as i64;
+            let last = (hi / step + 1e-9).floor() as i64;
+            let count = (last - first + 1).max(0) as usize;
+            if !(4..=7).contains(&count) {
+                continue;
+            }
+            let on_end = |v: f64| ((v / step).round() - v / step).abs() < 1e-9;
+            let ends_missed = 2 - on_end(lo) as usize - on_end(hi) as usize;
+            let score = (ends_missed, count.abs_diff(5));
+            if best.as_ref().is_none_or(|b| score < (b.0, b.1)) {
+                let ticks = (first..=last).map(|k| k as f64 * step).collect();
+                best = Some((score.0, score.1, ticks));
+            }
+        }
+    }
+    best.map_or_else(|| nice_ticks(lo, hi, 5), |b| b.2)
+}
+
+/// A tick label: as few decimals as the step needs (0.25 needs two, 0.5 one).
 pub fn tick_label(value: f64, step: f64) -> String {
-    let decimals = if step >= 1.0 {
+    // The decimals of a 1-2-5 step, one more for a 2.5 step (never more).
+    let least = if step >= 1.0 {
         0
     } else {
-        (-step.log10()).ceil().max(0.0) as usize
+        (-step.log10()).ceil().max(0.0) as i32
     };
+    let exact = |d: i32| {
+        let scaled = step * 10f64.powi(d);
+        (scaled - scaled.round()).abs() <= 1e-6 * scaled.abs()
+    };
+    let decimals = if exact(least) || !exact(least + 1) {
+        least
+    } else {
+        least + 1
+    } as usize;
     let v = if value.abs() < step * 1e-6 {
         0.0
     } else {

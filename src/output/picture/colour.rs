@@ -1,6 +1,6 @@
 //! Perceptual colour maps (viridis, inferno) and a vertical colour bar with a titled scale.
 
-use super::{nice_ticks, text_width, tick_label, Canvas, Rgb};
+use super::{bar_ticks, text_width, tick_label, Canvas, Rgb};
 
 /// Perceptual colour maps (matplotlib's, by their published key colours at tenths).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -56,7 +56,7 @@ pub fn draw_colour_bar(
     }
     canvas.stroke_rect(left - 1, top - 1, right + 1, bottom + 1, Rgb::BLACK);
     let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
-    let ticks = nice_ticks(lo, hi, 5);
+    let ticks = bar_ticks(lo, hi);
     let step = if ticks.len() > 1 {
         ticks[1] - ticks[0]
     } else {

@@ -16,7 +16,9 @@ mod chart;
 mod colour;
 mod field;
 
-pub use axes::{length_label, nice_ticks, tick_label, Axes, AxisUnit, SCALE_BAR_BELOW_PX};
+pub use axes::{
+    bar_ticks, length_label, nice_ticks, tick_label, Axes, AxisUnit, SCALE_BAR_BELOW_PX,
+};
 pub use chart::{draw_legend, Chart};
 pub use colour::{draw_colour_bar, ColourMap};
 pub use field::{contour_segments, draw_field, Field2d};
