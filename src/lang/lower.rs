@@ -2013,6 +2013,37 @@ impl<'w> Lowerer<'w> {
         }
     }
 
+    /// Report `key` missing from a block (with `example` as the help) unless the block has an
+    /// entry of that name (whether value or block: a wrong kind is reported where it is read).
+    fn require_key(
+        &mut self,
+        entries: &[&Entry],
+        at: &Ident,
+        key: &str,
+        context: &str,
+        example: &str,
+    ) {
+        if self.assigned_silent(entries, key).is_none() {
+            self.missing(at, key, context, example);
+        }
+    }
+
+    /// The sub-block `key`, or None after reporting it missing (with `example` as the help).
+    fn required_block<'b>(
+        &mut self,
+        entries: &[&'b Entry],
+        at: &Ident,
+        key: &str,
+        context: &str,
+        example: &str,
+    ) -> Option<(&'b Ident, &'b Block)> {
+        let found = self.block_entry(entries, key);
+        if found.is_none() {
+            self.missing(at, key, context, example);
+        }
+        found
+    }
+
     fn missing(&mut self, at: &Ident, key: &str, context: &str, example: &str) {
         if self
             .present_keys
@@ -2095,9 +2126,7 @@ impl<'w> Lowerer<'w> {
             ("liquidus", "liquidus = 1623 K"),
             ("latent_heat", "latent_heat = 2.9e5 J/kg"),
         ] {
-            if self.assigned_silent(&entries, key).is_none() {
-                self.missing(&id, key, &context, example);
-            }
+            self.require_key(&entries, &id, key, &context, example);
         }
         let mut phases = Vec::new();
         for phase in ["solid", "liquid", "gas"] {
@@ -2230,9 +2259,7 @@ impl<'w> Lowerer<'w> {
             ("conductivity", "conductivity = 20 W/(m K)"),
             ("heat_capacity", "heat_capacity = 600 J/(kg K)"),
         ] {
-            if self.assigned_silent(&entries, name).is_none() {
-                self.missing(key, name, context, example);
-            }
+            self.require_key(&entries, key, name, context, example);
         }
         phase
     }
@@ -2319,56 +2346,46 @@ impl<'w> Lowerer<'w> {
         let entries = self.entries(body, KEYS, &context);
         self.reject_bare(&entries, &context);
 
-        let domain = match self.block_entry(&entries, "domain") {
-            Some((_, block)) => self.lower_domain(scope, block, materials),
-            None => {
-                self.missing(
-                    name,
-                    "domain",
-                    &context,
-                    "domain { shape = box(10 mm, 10 mm, 3.2 mm) material = ... temperature = 293 K }",
-                );
-                None
-            }
-        };
-        let resolution = match self.block_entry(&entries, "resolution") {
-            Some((key, block)) => self.lower_resolution(scope, key, block),
-            None => {
-                self.missing(
-                    name,
-                    "resolution",
-                    &context,
-                    "resolution { finest = 10 um coarsest = 320 um refine_within = 150 um }",
-                );
-                None
-            }
-        };
-        let laser = match self.block_entry(&entries, "laser") {
-            Some((key, block)) => self.lower_laser(scope, key, block),
-            None => {
-                self.missing(
-                    name,
-                    "laser",
-                    &context,
-                    "laser { power = 200 W radius = 50 um absorptivity = 0.35 }",
-                );
-                None
-            }
-        };
+        let domain = self
+            .required_block(
+                &entries,
+                name,
+                "domain",
+                &context,
+                "domain { shape = box(10 mm, 10 mm, 3.2 mm) material = ... temperature = 293 K }",
+            )
+            .and_then(|(_, block)| self.lower_domain(scope, block, materials));
+        let resolution = self
+            .required_block(
+                &entries,
+                name,
+                "resolution",
+                &context,
+                "resolution { finest = 10 um coarsest = 320 um refine_within = 150 um }",
+            )
+            .and_then(|(key, block)| self.lower_resolution(scope, key, block));
+        let laser = self
+            .required_block(
+                &entries,
+                name,
+                "laser",
+                &context,
+                "laser { power = 200 W radius = 50 um absorptivity = 0.35 }",
+            )
+            .and_then(|(key, block)| self.lower_laser(scope, key, block));
         let scan = match self.assigned(&entries, "scan") {
             Some((expr, _, _)) => {
                 let v = self.eval(scope, expr);
                 self.want_scan(v)
             }
             None => {
-                if self.assigned_silent(&entries, "scan").is_none() {
-                    self.missing(
-                        name,
-                        "scan",
-                        &context,
-                        "scan = track(from = (..), to = (..), speed = ..)",
-                    );
-                }
+                self.require_key(
+                    &entries,
+                    name,
+                    "scan",
+                    &context,
+                    "scan = track(from = (..), to = (..), speed = ..)",
+                );
                 None
             }
         };
@@ -2398,9 +2415,13 @@ impl<'w> Lowerer<'w> {
         let until = match self.assigned(&entries, "until") {
             Some((expr, _, _)) => self.lower_until(scope, expr),
             None => {
-                if self.assigned_silent(&entries, "until").is_none() {
-                    self.missing(name, "until", &context, "until = scan_end + 0.5 ms");
-                }
+                self.require_key(
+                    &entries,
+                    name,
+                    "until",
+                    &context,
+                    "until = scan_end + 0.5 ms",
+                );
                 None
             }
         };
@@ -2562,9 +2583,13 @@ impl<'w> Lowerer<'w> {
             }
         };
         let temperature = self.key_quantity(scope, &entries, "temperature", Dim::TEMPERATURE);
-        if self.assigned_silent(&entries, "temperature").is_none() {
-            self.missing(&block_ident, "temperature", context, "temperature = 293 K");
-        }
+        self.require_key(
+            &entries,
+            &block_ident,
+            "temperature",
+            context,
+            "temperature = 293 K",
+        );
         let symmetry = match self.assigned(&entries, "symmetry") {
             Some((expr, _, _)) => {
                 let v = self.eval(scope, expr);
@@ -2628,9 +2653,7 @@ impl<'w> Lowerer<'w> {
             ("coarsest", "coarsest = 320 um"),
             ("refine_within", "refine_within = 150 um"),
         ] {
-            if self.assigned_silent(&entries, k).is_none() {
-                self.missing(key, k, context, example);
-            }
+            self.require_key(&entries, key, k, context, example);
         }
         let gamma = self.key_quantity(scope, &entries, "gamma", Dim::NONE);
         let points = match self.assigned(&entries, "points_per_cell") {
@@ -2658,9 +2681,7 @@ impl<'w> Lowerer<'w> {
         );
         self.reject_bare(&entries, context);
         let power = self.key_quantity(scope, &entries, "power", Dim::POWER);
-        if self.assigned_silent(&entries, "power").is_none() {
-            self.missing(key, "power", context, "power = 200 W");
-        }
+        self.require_key(&entries, key, "power", context, "power = 200 W");
         let radius = self.key_quantity(scope, &entries, "radius", Dim::LENGTH);
         let d4sigma = self.key_quantity(scope, &entries, "d4sigma", Dim::LENGTH);
         let has_radius = self.assigned_silent(&entries, "radius").is_some();
@@ -2687,9 +2708,13 @@ impl<'w> Lowerer<'w> {
             (false, true) => d4sigma.map(|d| Sp::new(d.value / 2.0, d.span)),
         };
         let absorptivity = self.key_quantity(scope, &entries, "absorptivity", Dim::NONE);
-        if self.assigned_silent(&entries, "absorptivity").is_none() {
-            self.missing(key, "absorptivity", context, "absorptivity = 0.35");
-        }
+        self.require_key(
+            &entries,
+            key,
+            "absorptivity",
+            context,
+            "absorptivity = 0.35",
+        );
         let profile = match self.assigned(&entries, "profile") {
             Some((expr, _, _)) => {
                 let v = self.eval(scope, expr);

@@ -6,7 +6,7 @@
 
 use super::picture::{
     contour_segments, draw_colour_bar, draw_field, text_width, Axes, Canvas, ColourMap, Field2d,
-    PictureError, Rgb, SCALE_BAR_BELOW_PX,
+    PictureError, PlotPage, Rgb, SCALE_BAR_BELOW_PX,
 };
 use std::path::Path;
 
@@ -17,6 +17,14 @@ const PLOT_HEIGHT_PX: (f64, f64) = (200.0, 640.0);
 const TOP_PX: f64 = 60.0;
 const BOTTOM_PX: f64 = 120.0;
 const LEFT_PX: f64 = 120.0;
+const PAGE: PlotPage = PlotPage {
+    width_px: WIDTH_PX,
+    plot_width_px: PLOT_WIDTH_PX,
+    plot_height_px: PLOT_HEIGHT_PX,
+    left_px: LEFT_PX,
+    top_px: TOP_PX,
+    bottom_px: BOTTOM_PX,
+};
 
 /// Sample `value_at(p)` (p in m, NaN where there is no value) on an `nx` x `ny` grid over
 /// the box `lo`..`hi`, m.
@@ -145,26 +153,12 @@ fn draw_map(
     let (lo_m, hi_m) = field.bounds_m();
     let x_range = (lo_m[0], hi_m[0]);
     let y_range = (lo_m[1], hi_m[1]);
-    let aspect = (y_range.1 - y_range.0) / (x_range.1 - x_range.0);
-    let plot_height = (PLOT_WIDTH_PX * aspect).clamp(PLOT_HEIGHT_PX.0, PLOT_HEIGHT_PX.1);
     // Room above the plot for the width mark and its label.
-    let top_px = TOP_PX + 40.0;
-    let height_px = (top_px + plot_height + BOTTOM_PX).round() as u32;
-    let mut canvas = Canvas::new(WIDTH_PX, height_px, Rgb::WHITE);
-    let plot_box = [
-        LEFT_PX,
-        top_px,
-        LEFT_PX + PLOT_WIDTH_PX,
-        top_px + plot_height,
-    ];
-    let axes = Axes::fit(plot_box, x_range, y_range);
-    canvas.fill_rect(
-        axes.left as i64,
-        axes.top as i64,
-        axes.right as i64 + 1,
-        axes.bottom as i64 + 1,
-        Rgb::LIGHT_GREY,
-    );
+    let page = PlotPage {
+        top_px: TOP_PX + 40.0,
+        ..PAGE
+    };
+    let (mut canvas, axes) = page.canvas(x_range, y_range, Rgb::LIGHT_GREY);
     let hi = if hi > lo { hi } else { lo + 1.0 };
     draw_field(&mut canvas, &axes, field, map, lo, hi);
     let contour_colour = Rgb(0, 220, 255);
@@ -174,13 +168,7 @@ fn draw_map(
     }
     axes.draw(&mut canvas, names.0, names.1);
     axes.draw_scale_bar(&mut canvas);
-    let title_scale = if text_width(title, 2) <= WIDTH_PX as i64 - 8 {
-        2
-    } else {
-        1
-    };
-    let title_x = (WIDTH_PX as i64 - text_width(title, title_scale)) / 2;
-    canvas.text(title_x.max(4), 18, title, title_scale, Rgb::BLACK);
+    canvas.centred_title(title);
     // Say so when the field never reaches the isotherm (e.g. a top view after cool-down).
     let legend = if contour.is_empty() {
         format!("{isotherm_k:.0} K isotherm (not reached)")

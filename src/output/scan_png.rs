@@ -3,7 +3,7 @@
 //! axes in um or mm, a scale bar and a title. A scan of several layers is drawn one layer at
 //! a time (layers overlaid would hide each other): the first by default.
 
-use super::picture::{draw_colour_bar, text_width, Axes, Canvas, ColourMap, PictureError, Rgb};
+use super::picture::{draw_colour_bar, Canvas, ColourMap, PictureError, PlotPage, Rgb};
 use crate::plan::Segment;
 
 /// Picture width, pixels; the height follows the aspect ratio of the scan.
@@ -15,6 +15,14 @@ const PLOT_HEIGHT_PX: (f64, f64) = (240.0, 620.0);
 const TOP_PX: f64 = 60.0;
 const BOTTOM_PX: f64 = 100.0;
 const LEFT_PX: f64 = 110.0;
+const PAGE: PlotPage = PlotPage {
+    width_px: WIDTH_PX,
+    plot_width_px: PLOT_WIDTH_PX,
+    plot_height_px: PLOT_HEIGHT_PX,
+    left_px: LEFT_PX,
+    top_px: TOP_PX,
+    bottom_px: BOTTOM_PX,
+};
 
 /// Layers of a scan as index ranges of consecutive segments: a new layer starts with the
 /// move onto a new plane z (to 1 nm), as a layered hatching makes them; the pause before
@@ -117,24 +125,7 @@ fn draw_segments(
     let x_range = (lo[0] - margin, hi[0] + margin);
     let y_range = (lo[1] - margin, hi[1] + margin);
 
-    let aspect = (y_range.1 - y_range.0) / (x_range.1 - x_range.0);
-    let plot_height = (PLOT_WIDTH_PX * aspect).clamp(PLOT_HEIGHT_PX.0, PLOT_HEIGHT_PX.1);
-    let height_px = (TOP_PX + plot_height + BOTTOM_PX).round() as u32;
-    let mut canvas = Canvas::new(WIDTH_PX, height_px, Rgb::WHITE);
-    let plot_box = [
-        LEFT_PX,
-        TOP_PX,
-        LEFT_PX + PLOT_WIDTH_PX,
-        TOP_PX + plot_height,
-    ];
-    let axes = Axes::fit(plot_box, x_range, y_range);
-    canvas.fill_rect(
-        axes.left as i64,
-        axes.top as i64,
-        axes.right as i64 + 1,
-        axes.bottom as i64 + 1,
-        Rgb(250, 250, 250),
-    );
+    let (mut canvas, axes) = PAGE.canvas(x_range, y_range, Rgb(250, 250, 250));
 
     for outline in outlines {
         for i in 0..outline.len() {
@@ -180,14 +171,7 @@ fn draw_segments(
 
     axes.draw(&mut canvas, "x", "y");
     axes.draw_scale_bar(&mut canvas);
-    // Long titles drop to the small font rather than run off the canvas.
-    let title_scale = if text_width(title, 2) <= WIDTH_PX as i64 - 8 {
-        2
-    } else {
-        1
-    };
-    let title_x = (WIDTH_PX as i64 - text_width(title, title_scale)) / 2;
-    canvas.text(title_x.max(4), 18, title, title_scale, Rgb::BLACK);
+    canvas.centred_title(title);
     let bar_height = (axes.bottom - axes.top - 30.0).max(120.0);
     let bar = [
         WIDTH_PX as i64 - 130,

@@ -123,6 +123,50 @@ pub struct Axes {
     pub unit: AxisUnit,
 }
 
+/// The layout of a page with one equal-scale plot: canvas width, plot width, the range of
+/// plot heights (from the data's aspect ratio, clamped) and the margins, px.
+#[derive(Clone, Copy, Debug)]
+pub struct PlotPage {
+    pub width_px: u32,
+    pub plot_width_px: f64,
+    pub plot_height_px: (f64, f64),
+    pub left_px: f64,
+    pub top_px: f64,
+    pub bottom_px: f64,
+}
+
+impl PlotPage {
+    /// A white canvas sized for the data box, its fitted equal-scale axes, and the plot area
+    /// filled with `plot_background`.
+    pub fn canvas(
+        &self,
+        x_range_m: (f64, f64),
+        y_range_m: (f64, f64),
+        plot_background: Rgb,
+    ) -> (Canvas, Axes) {
+        let aspect = (y_range_m.1 - y_range_m.0) / (x_range_m.1 - x_range_m.0);
+        let plot_height =
+            (self.plot_width_px * aspect).clamp(self.plot_height_px.0, self.plot_height_px.1);
+        let height_px = (self.top_px + plot_height + self.bottom_px).round() as u32;
+        let mut canvas = Canvas::new(self.width_px, height_px, Rgb::WHITE);
+        let plot_box = [
+            self.left_px,
+            self.top_px,
+            self.left_px + self.plot_width_px,
+            self.top_px + plot_height,
+        ];
+        let axes = Axes::fit(plot_box, x_range_m, y_range_m);
+        canvas.fill_rect(
+            axes.left as i64,
+            axes.top as i64,
+            axes.right as i64 + 1,
+            axes.bottom as i64 + 1,
+            plot_background,
+        );
+        (canvas, axes)
+    }
+}
+
 impl Axes {
     /// Fit the data box `[x_lo, x_hi] x [y_lo, y_hi]` (m) into the pixel box with equal scales,
     /// centring the shorter direction.

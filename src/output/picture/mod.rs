@@ -17,7 +17,7 @@ mod colour;
 mod field;
 
 pub use axes::{
-    bar_ticks, length_label, nice_ticks, tick_label, Axes, AxisUnit, SCALE_BAR_BELOW_PX,
+    bar_ticks, length_label, nice_ticks, tick_label, Axes, AxisUnit, PlotPage, SCALE_BAR_BELOW_PX,
 };
 pub use chart::{draw_legend, Chart};
 pub use colour::{draw_colour_bar, ColourMap};
@@ -256,6 +256,19 @@ impl Canvas {
     }
 
     /// Encode as an 8-bit RGB PNG.
+    /// A title centred at the top of the canvas; a title too long for the large font drops
+    /// to the small one rather than run off the canvas.
+    pub fn centred_title(&mut self, title: &str) {
+        let width = self.width as i64;
+        let scale = if text_width(title, 2) <= width - 8 {
+            2
+        } else {
+            1
+        };
+        let x = (width - text_width(title, scale)) / 2;
+        self.text(x.max(4), 18, title, scale, Rgb::BLACK);
+    }
+
     pub fn encode_png(&self) -> Result<Vec<u8>, PictureError> {
         let mut bytes = Vec::new();
         {
