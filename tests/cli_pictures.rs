@@ -1,20 +1,10 @@
 //! `hotm run --out DIR` with `pictures()`: the melt-pool section and top view are written as
 //! PNGs that decode, show the isotherm contour, and leave no temporary files behind.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+use common::cli::{assert_success, decode_png_file, hotm};
 
 /// Decode a PNG: (width, height, RGB bytes).
-fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
-    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let decoder = png::Decoder::new(std::io::BufReader::new(file));
-    let mut reader = decoder.read_info().unwrap();
-    let mut bytes = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut bytes).unwrap();
-    assert_eq!(info.color_type, png::ColorType::Rgb);
-    bytes.truncate(info.buffer_size());
-    (info.width, info.height, bytes)
-}
 
 #[test]
 fn eagar_tsai_with_pictures_writes_section_and_top_view() {
@@ -29,21 +19,16 @@ fn eagar_tsai_with_pictures_writes_section_and_top_view() {
     assert_ne!(recipe, with_pictures, "the recipe's output block changed");
     let recipe_path = folder.join("eagar-tsai-pictures.amr");
     std::fs::write(&recipe_path, with_pictures).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_hotm"))
+    let out = hotm()
         .arg("run")
         .arg(&recipe_path)
         .arg("--out")
         .arg(&out_dir)
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     for name in ["melt-pool-section.png", "melt-pool-top.png"] {
-        let (width, height, rgb) = decode(&out_dir.join(name));
+        let (width, height, rgb) = decode_png_file(&out_dir.join(name));
         assert_eq!(width, hotm::output::melt_pool_png::WIDTH_PX, "{name}");
         assert!(height > 200, "{name}: height {height}");
         // The isotherm contour is drawn in cyan (0, 220, 255): a pool exists, so its contour

@@ -1,11 +1,8 @@
 //! `hotm run` end to end: the summary's fields and units, files in `--out`, refusal of a scene
 //! that cannot fit in memory (before allocation, with the estimate and the limit), bad plans.
 
-use std::process::Command;
-
-fn hotm() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hotm"))
-}
+mod common;
+use common::cli::{assert_success, hotm};
 
 #[test]
 fn verification_recipe_summary_has_the_promised_fields() {
@@ -15,12 +12,7 @@ fn verification_recipe_summary_has_the_promised_fields() {
         .arg(&out_dir)
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in [
         "scene",
@@ -131,12 +123,7 @@ fn solidification_csv_is_written_and_physical() {
         .arg(&dir)
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     let csv = std::fs::read_to_string(dir.join("solidification.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

@@ -1,11 +1,8 @@
 //! `hotm scan export` and `hotm plan --scan-png` on the island example: the exported ORNL file
 //! reads back to the plan's segments, and the picture is a PNG.
 
-use std::process::Command;
-
-fn hotm() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hotm"))
-}
+mod common;
+use common::cli::{assert_success, hotm};
 
 #[test]
 fn scan_export_round_trips_through_the_ornl_reader() {
@@ -19,12 +16,7 @@ fn scan_export_round_trips_through_the_ornl_reader() {
         ])
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.starts_with("Mode"), "header line first");
     let segments = hotm::scan::read_ornl(&text, hotm::scan::LengthUnit::Millimetre).unwrap();
@@ -53,12 +45,7 @@ fn plan_draws_the_scan_png() {
         .arg(&path)
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_success(&out);
     let bytes = std::fs::read(&path).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
     std::fs::remove_file(&path).unwrap();

@@ -6,11 +6,10 @@
 //! sweep, and clear errors for bad `--vary`.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn hotm() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hotm"))
-}
+mod common;
+use common::cli::{assert_success, decode_png_file, hotm};
 
 const RECIPE: &str = "recipes/verify/eagar-tsai.amr";
 
@@ -25,23 +24,10 @@ fn sweep(args: &[&str]) -> Output {
     hotm().arg("sweep").args(args).output().unwrap()
 }
 
-fn ok(out: &Output) {
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "stderr:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-/// Decode a PNG: (width, height).
+/// Width and height of a PNG file.
 fn png_size(path: &Path) -> (u32, u32) {
-    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let decoder = png::Decoder::new(std::io::BufReader::new(file));
-    let mut reader = decoder.read_info().unwrap();
-    let mut bytes = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut bytes).unwrap();
-    (info.width, info.height)
+    let (width, height, _) = decode_png_file(path);
+    (width, height)
 }
 
 fn num(v: &serde_json::Value, key: &str) -> f64 {
@@ -64,7 +50,7 @@ fn two_by_two_sweep_writes_csv_json_and_maps_with_physical_trends() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    ok(&out);
+    assert_success(&out);
     let table = String::from_utf8_lossy(&out.stdout);
     assert!(
         table.contains("power (W)") && table.contains("speed (m/s)"),
@@ -199,7 +185,7 @@ fn flags_on_a_crafted_material_with_a_boiling_point() {
         "--out",
         dir.join("out").to_str().unwrap(),
     ]);
-    ok(&out);
+    assert_success(&out);
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["criteria"]["boiling_K"], 3000.0);
     assert_eq!(json["criteria"]["layer_thickness_source"], "flag");
@@ -251,7 +237,7 @@ fn emitted_plans_run_with_hotm_run() {
         "--emit-plans",
         dir.to_str().unwrap(),
     ]);
-    ok(&out);
+    assert_success(&out);
     let index = std::fs::read_to_string(dir.join("cases.csv")).unwrap();
     let lines: Vec<&str> = index.lines().collect();
     assert_eq!(lines[0], "file,power_W,estimated_memory_bytes");
@@ -273,7 +259,7 @@ fn emitted_plans_run_with_hotm_run() {
         .arg(dir.join("case-001.json"))
         .output()
         .unwrap();
-    ok(&run);
+    assert_success(&run);
     let summary: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let depth = num(&summary["melt_pool"], "depth_m");
     // Between the 100 W and 200 W depths of the coarse sweep (18 and 40 um).

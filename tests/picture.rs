@@ -1,20 +1,12 @@
 //! The PNG drawing layer: primitives touch the pixels they should, text uses the embedded
 //! font, colour maps end at matplotlib's published end colours, ticks are round, PNGs decode.
 
+mod common;
+use common::cli::decode_png;
 use hotm::output::picture::{
     bar_ticks, draw_colour_bar, length_label, nice_ticks, text_width, tick_label, Axes, AxisUnit,
     Canvas, ColourMap, Rgb,
 };
-
-fn decode(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
-    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    let mut reader = decoder.read_info().unwrap();
-    let mut pixels = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut pixels).unwrap();
-    assert_eq!(info.color_type, png::ColorType::Rgb);
-    pixels.truncate(info.buffer_size());
-    (info.width, info.height, pixels)
-}
 
 #[test]
 fn png_round_trips_pixels() {
@@ -22,7 +14,7 @@ fn png_round_trips_pixels() {
     canvas.put(0, 0, Rgb(1, 2, 3));
     canvas.put(36, 20, Rgb(250, 100, 7));
     canvas.fill_rect(10, 5, 20, 8, Rgb::RED);
-    let (w, h, pixels) = decode(&canvas.encode_png().unwrap());
+    let (w, h, pixels) = decode_png(&canvas.encode_png().unwrap());
     assert_eq!((w, h), (37, 21));
     assert_eq!(&pixels[0..3], &[1, 2, 3]);
     assert_eq!(&pixels[pixels.len() - 3..], &[250, 100, 7]);
@@ -61,7 +53,7 @@ fn write_png_leaves_no_partial_file() {
         })
         .count();
     assert_eq!(leftovers, 0, "temporary files left behind");
-    let (w, _, pixels) = decode(&std::fs::read(&path).unwrap());
+    let (w, _, pixels) = decode_png(&std::fs::read(&path).unwrap());
     assert_eq!(w, 8);
     assert!(pixels.iter().all(|&b| b == 0));
     // A path below a file cannot be written: an error, not a panic.

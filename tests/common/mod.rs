@@ -3,6 +3,8 @@
 //! properties, half domain y >= 0) and small variations.
 #![allow(dead_code)]
 
+pub mod cli;
+
 use hotm::plan::*;
 
 pub fn constant_material(
