@@ -253,6 +253,14 @@ pub fn has_errors(diagnostics: &[Diagnostic]) -> bool {
     diagnostics.iter().any(Diagnostic::is_error)
 }
 
+/// The help "did you mean `x`?" for the candidate nearest `word`, if one is near enough.
+pub fn did_you_mean_help<'a>(
+    word: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<String> {
+    did_you_mean(word, candidates).map(|s| format!("did you mean `{s}`?"))
+}
+
 /// The closest candidate to `word` by edit distance, when close enough to be a likely typo.
 pub fn did_you_mean<'a>(
     word: &str,

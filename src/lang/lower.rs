@@ -6,7 +6,7 @@
 //! loaded files. `--set NAME=VALUE` replaces the expression of a top-level `let` of the main
 //! file before anything is evaluated, so its units are checked like source text.
 
-use super::diagnostic::{did_you_mean, Code, Diagnostic};
+use super::diagnostic::{did_you_mean, did_you_mean_help, Code, Diagnostic};
 use super::recipe::*;
 use super::span::{FileId, Origin, Sources, Span};
 use super::syntax::{self, Arg, Block, Entry, Expr, ExprKind, Ident, Item};
@@ -849,8 +849,7 @@ impl<'w> Lowerer<'w> {
         } else if name == "scan_end" {
             Some("`scan_end` (the end time of the scan) is known only in `until`".to_string())
         } else {
-            did_you_mean(name, candidates.iter().map(String::as_str))
-                .map(|s| format!("did you mean `{s}`?"))
+            did_you_mean_help(name, candidates.iter().map(String::as_str))
                 .or_else(|| Some(format!("define it first: `let {name} = ...`")))
         };
         self.error(
@@ -886,8 +885,7 @@ impl<'w> Lowerer<'w> {
                 ));
             } else {
                 let names: Vec<String> = self.material_index.keys().cloned().collect();
-                let help = did_you_mean(base_name, names.iter().map(String::as_str))
-                    .map(|s| format!("did you mean `{s}`?"));
+                let help = did_you_mean_help(base_name, names.iter().map(String::as_str));
                 self.error(
                     Diagnostic::error(
                         Code::UnknownName,
@@ -910,9 +908,8 @@ impl<'w> Lowerer<'w> {
             "latent_heat_vaporization",
         ];
         if !MEMBERS.contains(&member.name.as_str()) {
-            let help = did_you_mean(&member.name, MEMBERS.iter().copied())
-                .map(|s| format!("did you mean `{s}`?"))
-                .unwrap_or_else(|| {
+            let help =
+                did_you_mean_help(&member.name, MEMBERS.iter().copied()).unwrap_or_else(|| {
                     format!("a material's readable values are: {}", MEMBERS.join(", "))
                 });
             self.error(
@@ -1010,8 +1007,7 @@ impl<'w> Lowerer<'w> {
         match &sv.value {
             Value::Word(w) if options.contains(&w.as_str()) => Some(Sp::new(w.clone(), sv.span)),
             Value::Word(w) => {
-                let help = did_you_mean(w, options.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(w, options.iter().copied())
                     .unwrap_or_else(|| format!("{what} is one of: {}", options.join(", ")));
                 self.error(
                     Diagnostic::error(
@@ -1130,8 +1126,7 @@ impl<'w> Lowerer<'w> {
             Value::Scan(s) => Some(s),
             Value::Word(w) => {
                 let names: Vec<String> = self.scan_index.keys().cloned().collect();
-                let help = did_you_mean(&w, names.iter().map(String::as_str))
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(&w, names.iter().map(String::as_str))
                     .unwrap_or_else(|| {
                         "name a scan defined with `scan NAME = ...`, or write one, e.g. `track(...)`".into()
                     });
@@ -1214,8 +1209,7 @@ impl<'w> Lowerer<'w> {
                 Some(name) => match params.iter().find(|p| **p == name.name) {
                     Some(p) => (*p, name.span),
                     None => {
-                        let help = did_you_mean(&name.name, params.iter().copied())
-                            .map(|s| format!("did you mean `{s}`?"))
+                        let help = did_you_mean_help(&name.name, params.iter().copied())
                             .unwrap_or_else(|| {
                                 format!("`{}` takes: {}", function.name, params.join(", "))
                             });
@@ -1589,8 +1583,7 @@ impl<'w> Lowerer<'w> {
                     "track", "polyline", "path", "line", "jump", "dwell", "stripe", "meander",
                     "raster", "island", "rect", "polygon", "box", "sequence", "ornl",
                 ];
-                let help = did_you_mean(other, FUNCTIONS.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(other, FUNCTIONS.iter().copied())
                     .unwrap_or_else(|| format!("the functions are: {}", FUNCTIONS.join(", ")));
                 self.error(
                     Diagnostic::error(
@@ -1866,8 +1859,7 @@ impl<'w> Lowerer<'w> {
                     self.present_keys
                         .insert((context.to_string(), suggestion.to_string()));
                 }
-                let help = did_you_mean(&key.name, allowed.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(&key.name, allowed.iter().copied())
                     .unwrap_or_else(|| format!("{context} takes: {}", allowed.join(", ")));
                 self.error(
                     Diagnostic::error(
@@ -2548,8 +2540,7 @@ impl<'w> Lowerer<'w> {
                         ..
                     }) => {
                         let names: Vec<String> = self.material_index.keys().cloned().collect();
-                        let help = did_you_mean(&w, names.iter().map(String::as_str))
-                            .map(|s| format!("did you mean `{s}`?"))
+                        let help = did_you_mean_help(&w, names.iter().map(String::as_str))
                             .unwrap_or_else(|| {
                                 format!("define it with `material {w} {{ ... }}` or `use materials/{w}`")
                             });
@@ -2796,8 +2787,7 @@ impl<'w> Lowerer<'w> {
             Some(f) => f,
             None => {
                 let names: Vec<&str> = FACES.iter().map(|f| f.0).collect();
-                let help = did_you_mean(&label.name, names.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(&label.name, names.iter().copied())
                     .unwrap_or_else(|| format!("faces are: {}", names.join(", ")));
                 self.error(
                     Diagnostic::error(
@@ -2998,8 +2988,7 @@ impl<'w> Lowerer<'w> {
                 }
             };
             if !OUTPUTS.contains(&name.name.as_str()) {
-                let help = did_you_mean(&name.name, OUTPUTS.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(&name.name, OUTPUTS.iter().copied())
                     .unwrap_or_else(|| format!("outputs are: {}", OUTPUTS.join(", ")));
                 self.error(
                     Diagnostic::error(

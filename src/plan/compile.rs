@@ -61,8 +61,7 @@ fn pick_scene<'r>(
                     .iter()
                     .map(|s| s.name.value.as_str())
                     .collect();
-                let help = crate::lang::diagnostic::did_you_mean(name, names.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = crate::lang::diagnostic::did_you_mean_help(name, names.iter().copied())
                     .unwrap_or_else(|| format!("the recipe's scenes: {}", names.join(", ")));
                 out.push(
                     Diagnostic::detached(Code::NoScene, format!("no scene `{name}` in the recipe"))
