@@ -81,7 +81,10 @@ fn eagar_tsai_errors_fall_with_refinement_and_the_files_are_written() {
     let spacing: Vec<f64> = levels.iter().map(|l| f(&l["spacing_m"])).collect();
     let step: Vec<f64> = levels.iter().map(|l| f(&l["step_s"])).collect();
     assert!((spacing[2] - 85e-6 / 6.0).abs() < 1e-12, "{spacing:?}");
-    assert!((step[2] - 1.275 * 85e-6 / 6.0 / 0.4).abs() < 1e-9, "{step:?}");
+    assert!(
+        (step[2] - 1.275 * 85e-6 / 6.0 / 0.4).abs() < 1e-9,
+        "{step:?}"
+    );
     for k in 0..2 {
         let r = spacing[k] / spacing[k + 1];
         assert!((r - 2.0).abs() < 1e-9, "spacing ratio {r}");

@@ -1,5 +1,5 @@
 //! Subcommands of the `hotm` program that need more than a few lines.
 
 pub mod run;
-pub mod sweep;
 pub mod study;
+pub mod sweep;

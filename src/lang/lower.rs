@@ -6,7 +6,7 @@
 //! loaded files. `--set NAME=VALUE` replaces the expression of a top-level `let` of the main
 //! file before anything is evaluated, so its units are checked like source text.
 
-use super::diagnostic::{did_you_mean, Code, Diagnostic};
+use super::diagnostic::{did_you_mean, did_you_mean_help, Code, Diagnostic};
 use super::recipe::*;
 use super::span::{FileId, Origin, Sources, Span};
 use super::syntax::{self, Arg, Block, Entry, Expr, ExprKind, Ident, Item};
@@ -849,8 +849,7 @@ impl<'w> Lowerer<'w> {
         } else if name == "scan_end" {
             Some("`scan_end` (the end time of the scan) is known only in `until`".to_string())
         } else {
-            did_you_mean(name, candidates.iter().map(String::as_str))
-                .map(|s| format!("did you mean `{s}`?"))
+            did_you_mean_help(name, candidates.iter().map(String::as_str))
                 .or_else(|| Some(format!("define it first: `let {name} = ...`")))
         };
         self.error(
@@ -886,8 +885,7 @@ impl<'w> Lowerer<'w> {
                 ));
             } else {
                 let names: Vec<String> = self.material_index.keys().cloned().collect();
-                let help = did_you_mean(base_name, names.iter().map(String::as_str))
-                    .map(|s| format!("did you mean `{s}`?"));
+                let help = did_you_mean_help(base_name, names.iter().map(String::as_str));
                 self.error(
                     Diagnostic::error(
                         Code::UnknownName,
@@ -910,9 +908,8 @@ impl<'w> Lowerer<'w> {
             "latent_heat_vaporization",
         ];
         if !MEMBERS.contains(&member.name.as_str()) {
-            let help = did_you_mean(&member.name, MEMBERS.iter().copied())
-                .map(|s| format!("did you mean `{s}`?"))
-                .unwrap_or_else(|| {
+            let help =
+                did_you_mean_help(&member.name, MEMBERS.iter().copied()).unwrap_or_else(|| {
                     format!("a material's readable values are: {}", MEMBERS.join(", "))
                 });
             self.error(
@@ -1010,8 +1007,7 @@ impl<'w> Lowerer<'w> {
         match &sv.value {
             Value::Word(w) if options.contains(&w.as_str()) => Some(Sp::new(w.clone(), sv.span)),
             Value::Word(w) => {
-                let help = did_you_mean(w, options.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(w, options.iter().copied())
                     .unwrap_or_else(|| format!("{what} is one of: {}", options.join(", ")));
                 self.error(
                     Diagnostic::error(
@@ -1130,8 +1126,7 @@ impl<'w> Lowerer<'w> {
             Value::Scan(s) => Some(s),
             Value::Word(w) => {
                 let names: Vec<String> = self.scan_index.keys().cloned().collect();
-                let help = did_you_mean(&w, names.iter().map(String::as_str))
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(&w, names.iter().map(String::as_str))
                     .unwrap_or_else(|| {
                         "name a scan defined with `scan NAME = ...`, or write one, e.g. `track(...)`".into()
                     });
@@ -1214,8 +1209,7 @@ impl<'w> Lowerer<'w> {
                 Some(name) => match params.iter().find(|p| **p == name.name) {
                     Some(p) => (*p, name.span),
                     None => {
-                        let help = did_you_mean(&name.name, params.iter().copied())
-                            .map(|s| format!("did you mean `{s}`?"))
+                        let help = did_you_mean_help(&name.name, params.iter().copied())
                             .unwrap_or_else(|| {
                                 format!("`{}` takes: {}", function.name, params.join(", "))
                             });
@@ -1589,8 +1583,7 @@ impl<'w> Lowerer<'w> {
                     "track", "polyline", "path", "line", "jump", "dwell", "stripe", "meander",
                     "raster", "island", "rect", "polygon", "box", "sequence", "ornl",
                 ];
-                let help = did_you_mean(other, FUNCTIONS.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(other, FUNCTIONS.iter().copied())
                     .unwrap_or_else(|| format!("the functions are: {}", FUNCTIONS.join(", ")));
                 self.error(
                     Diagnostic::error(
@@ -1866,8 +1859,7 @@ impl<'w> Lowerer<'w> {
                     self.present_keys
                         .insert((context.to_string(), suggestion.to_string()));
                 }
-                let help = did_you_mean(&key.name, allowed.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(&key.name, allowed.iter().copied())
                     .unwrap_or_else(|| format!("{context} takes: {}", allowed.join(", ")));
                 self.error(
                     Diagnostic::error(
@@ -2013,6 +2005,37 @@ impl<'w> Lowerer<'w> {
         }
     }
 
+    /// Report `key` missing from a block (with `example` as the help) unless the block has an
+    /// entry of that name (whether value or block: a wrong kind is reported where it is read).
+    fn require_key(
+        &mut self,
+        entries: &[&Entry],
+        at: &Ident,
+        key: &str,
+        context: &str,
+        example: &str,
+    ) {
+        if self.assigned_silent(entries, key).is_none() {
+            self.missing(at, key, context, example);
+        }
+    }
+
+    /// The sub-block `key`, or None after reporting it missing (with `example` as the help).
+    fn required_block<'b>(
+        &mut self,
+        entries: &[&'b Entry],
+        at: &Ident,
+        key: &str,
+        context: &str,
+        example: &str,
+    ) -> Option<(&'b Ident, &'b Block)> {
+        let found = self.block_entry(entries, key);
+        if found.is_none() {
+            self.missing(at, key, context, example);
+        }
+        found
+    }
+
     fn missing(&mut self, at: &Ident, key: &str, context: &str, example: &str) {
         if self
             .present_keys
@@ -2095,9 +2118,7 @@ impl<'w> Lowerer<'w> {
             ("liquidus", "liquidus = 1623 K"),
             ("latent_heat", "latent_heat = 2.9e5 J/kg"),
         ] {
-            if self.assigned_silent(&entries, key).is_none() {
-                self.missing(&id, key, &context, example);
-            }
+            self.require_key(&entries, &id, key, &context, example);
         }
         let mut phases = Vec::new();
         for phase in ["solid", "liquid", "gas"] {
@@ -2230,9 +2251,7 @@ impl<'w> Lowerer<'w> {
             ("conductivity", "conductivity = 20 W/(m K)"),
             ("heat_capacity", "heat_capacity = 600 J/(kg K)"),
         ] {
-            if self.assigned_silent(&entries, name).is_none() {
-                self.missing(key, name, context, example);
-            }
+            self.require_key(&entries, key, name, context, example);
         }
         phase
     }
@@ -2319,56 +2338,46 @@ impl<'w> Lowerer<'w> {
         let entries = self.entries(body, KEYS, &context);
         self.reject_bare(&entries, &context);
 
-        let domain = match self.block_entry(&entries, "domain") {
-            Some((_, block)) => self.lower_domain(scope, block, materials),
-            None => {
-                self.missing(
-                    name,
-                    "domain",
-                    &context,
-                    "domain { shape = box(10 mm, 10 mm, 3.2 mm) material = ... temperature = 293 K }",
-                );
-                None
-            }
-        };
-        let resolution = match self.block_entry(&entries, "resolution") {
-            Some((key, block)) => self.lower_resolution(scope, key, block),
-            None => {
-                self.missing(
-                    name,
-                    "resolution",
-                    &context,
-                    "resolution { finest = 10 um coarsest = 320 um refine_within = 150 um }",
-                );
-                None
-            }
-        };
-        let laser = match self.block_entry(&entries, "laser") {
-            Some((key, block)) => self.lower_laser(scope, key, block),
-            None => {
-                self.missing(
-                    name,
-                    "laser",
-                    &context,
-                    "laser { power = 200 W radius = 50 um absorptivity = 0.35 }",
-                );
-                None
-            }
-        };
+        let domain = self
+            .required_block(
+                &entries,
+                name,
+                "domain",
+                &context,
+                "domain { shape = box(10 mm, 10 mm, 3.2 mm) material = ... temperature = 293 K }",
+            )
+            .and_then(|(_, block)| self.lower_domain(scope, block, materials));
+        let resolution = self
+            .required_block(
+                &entries,
+                name,
+                "resolution",
+                &context,
+                "resolution { finest = 10 um coarsest = 320 um refine_within = 150 um }",
+            )
+            .and_then(|(key, block)| self.lower_resolution(scope, key, block));
+        let laser = self
+            .required_block(
+                &entries,
+                name,
+                "laser",
+                &context,
+                "laser { power = 200 W radius = 50 um absorptivity = 0.35 }",
+            )
+            .and_then(|(key, block)| self.lower_laser(scope, key, block));
         let scan = match self.assigned(&entries, "scan") {
             Some((expr, _, _)) => {
                 let v = self.eval(scope, expr);
                 self.want_scan(v)
             }
             None => {
-                if self.assigned_silent(&entries, "scan").is_none() {
-                    self.missing(
-                        name,
-                        "scan",
-                        &context,
-                        "scan = track(from = (..), to = (..), speed = ..)",
-                    );
-                }
+                self.require_key(
+                    &entries,
+                    name,
+                    "scan",
+                    &context,
+                    "scan = track(from = (..), to = (..), speed = ..)",
+                );
                 None
             }
         };
@@ -2398,9 +2407,13 @@ impl<'w> Lowerer<'w> {
         let until = match self.assigned(&entries, "until") {
             Some((expr, _, _)) => self.lower_until(scope, expr),
             None => {
-                if self.assigned_silent(&entries, "until").is_none() {
-                    self.missing(name, "until", &context, "until = scan_end + 0.5 ms");
-                }
+                self.require_key(
+                    &entries,
+                    name,
+                    "until",
+                    &context,
+                    "until = scan_end + 0.5 ms",
+                );
                 None
             }
         };
@@ -2527,8 +2540,7 @@ impl<'w> Lowerer<'w> {
                         ..
                     }) => {
                         let names: Vec<String> = self.material_index.keys().cloned().collect();
-                        let help = did_you_mean(&w, names.iter().map(String::as_str))
-                            .map(|s| format!("did you mean `{s}`?"))
+                        let help = did_you_mean_help(&w, names.iter().map(String::as_str))
                             .unwrap_or_else(|| {
                                 format!("define it with `material {w} {{ ... }}` or `use materials/{w}`")
                             });
@@ -2562,9 +2574,13 @@ impl<'w> Lowerer<'w> {
             }
         };
         let temperature = self.key_quantity(scope, &entries, "temperature", Dim::TEMPERATURE);
-        if self.assigned_silent(&entries, "temperature").is_none() {
-            self.missing(&block_ident, "temperature", context, "temperature = 293 K");
-        }
+        self.require_key(
+            &entries,
+            &block_ident,
+            "temperature",
+            context,
+            "temperature = 293 K",
+        );
         let symmetry = match self.assigned(&entries, "symmetry") {
             Some((expr, _, _)) => {
                 let v = self.eval(scope, expr);
@@ -2628,9 +2644,7 @@ impl<'w> Lowerer<'w> {
             ("coarsest", "coarsest = 320 um"),
             ("refine_within", "refine_within = 150 um"),
         ] {
-            if self.assigned_silent(&entries, k).is_none() {
-                self.missing(key, k, context, example);
-            }
+            self.require_key(&entries, key, k, context, example);
         }
         let gamma = self.key_quantity(scope, &entries, "gamma", Dim::NONE);
         let points = match self.assigned(&entries, "points_per_cell") {
@@ -2658,9 +2672,7 @@ impl<'w> Lowerer<'w> {
         );
         self.reject_bare(&entries, context);
         let power = self.key_quantity(scope, &entries, "power", Dim::POWER);
-        if self.assigned_silent(&entries, "power").is_none() {
-            self.missing(key, "power", context, "power = 200 W");
-        }
+        self.require_key(&entries, key, "power", context, "power = 200 W");
         let radius = self.key_quantity(scope, &entries, "radius", Dim::LENGTH);
         let d4sigma = self.key_quantity(scope, &entries, "d4sigma", Dim::LENGTH);
         let has_radius = self.assigned_silent(&entries, "radius").is_some();
@@ -2687,9 +2699,13 @@ impl<'w> Lowerer<'w> {
             (false, true) => d4sigma.map(|d| Sp::new(d.value / 2.0, d.span)),
         };
         let absorptivity = self.key_quantity(scope, &entries, "absorptivity", Dim::NONE);
-        if self.assigned_silent(&entries, "absorptivity").is_none() {
-            self.missing(key, "absorptivity", context, "absorptivity = 0.35");
-        }
+        self.require_key(
+            &entries,
+            key,
+            "absorptivity",
+            context,
+            "absorptivity = 0.35",
+        );
         let profile = match self.assigned(&entries, "profile") {
             Some((expr, _, _)) => {
                 let v = self.eval(scope, expr);
@@ -2771,8 +2787,7 @@ impl<'w> Lowerer<'w> {
             Some(f) => f,
             None => {
                 let names: Vec<&str> = FACES.iter().map(|f| f.0).collect();
-                let help = did_you_mean(&label.name, names.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(&label.name, names.iter().copied())
                     .unwrap_or_else(|| format!("faces are: {}", names.join(", ")));
                 self.error(
                     Diagnostic::error(
@@ -2973,8 +2988,7 @@ impl<'w> Lowerer<'w> {
                 }
             };
             if !OUTPUTS.contains(&name.name.as_str()) {
-                let help = did_you_mean(&name.name, OUTPUTS.iter().copied())
-                    .map(|s| format!("did you mean `{s}`?"))
+                let help = did_you_mean_help(&name.name, OUTPUTS.iter().copied())
                     .unwrap_or_else(|| format!("outputs are: {}", OUTPUTS.join(", ")));
                 self.error(
                     Diagnostic::error(
