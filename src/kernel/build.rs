@@ -529,6 +529,12 @@ impl LmeEvaluator {
         self.spacing.at(&self.tree, x_m).h_m
     }
 
+    /// The full local spacing the build used at `x_m` (h, grad h, reach, hull box), for
+    /// re-solving shape functions at moved points (`kernel::mechanics::reconnect`).
+    pub fn local_spacing_at(&self, x_m: [f64; 3]) -> LocalSpacing {
+        self.spacing.at(&self.tree, x_m)
+    }
+
     /// Values (and, for interior points, gradients) at `x_m` into `scratch` (see
     /// `ShapeFunctions::evaluate`).
     pub fn evaluate(

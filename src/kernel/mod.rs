@@ -8,6 +8,7 @@ pub mod grid_fixture;
 pub mod heat;
 pub mod lme;
 pub mod material;
+pub mod mechanics;
 pub mod points;
 pub mod run;
 pub mod search;

@@ -1,0 +1,86 @@
+//! The mechanical half of the HOTM kernel: explicit optimal-transportation-meshfree (OTM)
+//! dynamics of the nodes with the phase-aware material at the material points (HOTM.md
+//! sections 3 and 5; Li, Habbal & Ortiz, IJNME 83, 2010; Fan & Li, IMMI 2019, eqs 14-16, 22-23).
+//!
+//! ```text
+//! m_a x''_a = f_ext_a - f_int_a,   f_int_a = sum_p sigma_p grad N_a(x_p) v_p    (N)
+//! m_a = sum_p N_a(x_p) m_p                                                      (kg)
+//! v^(n+1/2) = v^(n-1/2) + (dt^(n-1/2) + dt^(n+1/2)) / 2 a^n,  x^(n+1) = x^n + dt^(n+1/2) v^(n+1/2)
+//! ```
+//!
+//! One job per file: `tensor` (3x3 helpers), `phase_model` (stress from J, b_e, D and T),
+//! `conditions` (face conditions, dead loads), `forces` (lumped mass, internal forces),
+//! `points` (material point update: position, dF, F, J, volume, density, stress, push-forward
+//! of the gradients), `reconnect` (support search and LME re-solve at the moved points),
+//! `stable_step` (CFL step from the current sound speeds, mass scaling), `solver` (the state
+//! and the substep that ties them together, energies).
+//!
+//! Temperatures are frozen during mechanical substeps (set with `set_nodal_temperatures`); the
+//! caller (the staggered loop in `kernel::run`) advances heat in between.
+
+pub mod conditions;
+pub mod forces;
+pub mod phase_model;
+pub mod points;
+pub mod reconnect;
+pub mod solver;
+pub mod stable_step;
+pub mod tensor;
+
+pub use conditions::ExternalLoads;
+pub use solver::{Mechanics, MechanicsReport};
+
+/// Inertia scaling of the solid (never of the heat capacity).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum MassScaling {
+    None,
+    /// Multiply the solid fraction's inertial density by this factor (>= 1).
+    Factor {
+        factor: f64,
+    },
+    /// Choose the factor so the solid's dilatational wave speed at the initial temperature
+    /// is at most `speed_m_per_s` (factor = max(1, (c_solid / speed)^2)).
+    SolidSpeed {
+        speed_m_per_s: f64,
+    },
+}
+
+/// Numerics of the mechanics (not physics, so not in the plan).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MechanicsSettings {
+    /// Courant number on the local spacing, dimensionless (HOTM.md: 0.5-0.8 is safe).
+    pub cfl: f64,
+    pub mass_scaling: MassScaling,
+    /// Re-solve a point's LME functions when its support has deformed by more than this
+    /// fraction of its spacing since the last solve (|dF_since - I| R > fraction h).
+    pub reconnect_fraction: f64,
+    pub loads: ExternalLoads,
+    /// Mass-proportional damping coefficient, 1/s (0: none). For dynamic relaxation to a
+    /// quasi-static state; it dissipates energy, so leave it 0 for dynamics.
+    pub damping_per_s: f64,
+    pub parallelism: crate::kernel::heat::parallel::Parallelism,
+}
+
+impl Default for MechanicsSettings {
+    fn default() -> Self {
+        MechanicsSettings {
+            cfl: 0.5,
+            mass_scaling: MassScaling::None,
+            reconnect_fraction: 0.1,
+            loads: ExternalLoads::default(),
+            damping_per_s: 0.0,
+            parallelism: Default::default(),
+        }
+    }
+}
+
+/// A mechanical failure: what, which material point, where and when.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("mechanics: {cause} at material point {point} ({:.4e}, {:.4e}, {:.4e}) m, t = {time_s:.6e} s", position_m[0], position_m[1], position_m[2])]
+pub struct MechanicsError {
+    pub cause: String,
+    pub point: usize,
+    pub position_m: [f64; 3],
+    pub time_s: f64,
+}

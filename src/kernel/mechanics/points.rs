@@ -1,0 +1,157 @@
+//! Material point update of one explicit step (HOTM.md section 3, step 3; OTM, Li et al. 2010):
+//!
+//! ```text
+//! dF   = I + sum_a du_a (x) grad N_a(x_p^n)       incremental deformation gradient
+//! x_p += sum_a N_a(x_p^n) du_a                    position, m
+//! F    = dF F,  J = det F,  v_p = J V_p,  rho_p = m_p / v_p  (mass exactly constant)
+//! D    = sym((dF - I) ((dF + I)/2)^-1) / dt        midpoint rate of deformation, 1/s
+//! grad N_a(x_p^(n+1)) = dF^-T grad N_a(x_p^n)     push-forward between LME solves
+//! ```
+//!
+//! The push-forward keeps linear consistency exactly: if sum_a x_a^n (x) grad N_a = I then
+//! sum_a x_a^(n+1) (x) dF^-T grad N_a = dF dF^-1 = I. `det dF <= 0` (an inverted point) or a
+//! non-finite value is reported, never clamped.
+
+use super::phase_model::{update_elastic_strain, PhaseModel};
+use super::tensor::{symmetric, Mat3};
+
+/// One material point's mechanical state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointState {
+    /// Current position, m.
+    pub position_m: [f64; 3],
+    /// Reference (initial) volume V_p, m^3.
+    pub reference_volume_m3: f64,
+    /// Current volume v_p = J V_p, m^3.
+    pub volume_m3: f64,
+    /// Mass m_p = rho_0 V_p, kg (constant).
+    pub mass_kg: f64,
+    /// Deformation gradient F from the reference configuration.
+    pub deformation: Mat3,
+    /// J = det F.
+    pub jacobian: f64,
+    /// Isochoric elastic left Cauchy-Green tensor (`phase_model`).
+    pub elastic: Mat3,
+    /// Melt fraction at the last update.
+    pub melt_fraction: f64,
+    /// Rate of deformation of the last step, 1/s.
+    pub rate: Mat3,
+    /// Cauchy stress, Pa.
+    pub stress_pa: Mat3,
+    /// Temperature (frozen during substeps), K.
+    pub temperature_k: f64,
+    /// Product of the increments dF since the last LME solve of this point.
+    pub since_solve: Mat3,
+    /// Index into the plan's materials.
+    pub material: u16,
+}
+
+impl PointState {
+    pub fn new(
+        position_m: [f64; 3],
+        volume_m3: f64,
+        density_kg_per_m3: f64,
+        material: u16,
+    ) -> Self {
+        PointState {
+            position_m,
+            reference_volume_m3: volume_m3,
+            volume_m3,
+            mass_kg: density_kg_per_m3 * volume_m3,
+            deformation: Mat3::identity(),
+            jacobian: 1.0,
+            elastic: Mat3::identity(),
+            melt_fraction: 0.0,
+            rate: Mat3::zeros(),
+            stress_pa: Mat3::zeros(),
+            temperature_k: 0.0,
+            since_solve: Mat3::identity(),
+            material,
+        }
+    }
+
+    /// Current density m_p / v_p, kg/m^3.
+    pub fn density_kg_per_m3(&self) -> f64 {
+        self.mass_kg / self.volume_m3
+    }
+
+    /// Recompute the stress at the current temperature (after a thermal step), relaxing the
+    /// elastic shear memory if the point melted further.
+    pub fn refresh_stress(&mut self, model: &PhaseModel) -> Result<(), String> {
+        let phase = model.at(self.temperature_k);
+        self.elastic = update_elastic_strain(
+            &self.elastic,
+            &Mat3::identity(),
+            self.melt_fraction,
+            phase.melt_fraction,
+        );
+        self.melt_fraction = phase.melt_fraction;
+        self.stress_pa = phase.stress(self.jacobian, &self.elastic, &self.rate);
+        check_finite(&self.stress_pa)
+    }
+
+    /// Advance by the nodal displacement increments `du` (m) seen through this point's row
+    /// (`node`, `value`, `gradient` in 1/m), over a step `dt_s`. Returns dF.
+    pub fn advance(
+        &mut self,
+        node: &[u32],
+        value: &[f64],
+        gradient: &[[f64; 3]],
+        du: &[[f64; 3]],
+        dt_s: f64,
+        model: &PhaseModel,
+    ) -> Result<Mat3, String> {
+        let mut f_inc = Mat3::identity();
+        let mut dx = [0.0; 3];
+        for k in 0..node.len() {
+            let u = du[node[k] as usize];
+            let g = gradient[k];
+            for i in 0..3 {
+                dx[i] += value[k] * u[i];
+                for j in 0..3 {
+                    f_inc[(i, j)] += u[i] * g[j];
+                }
+            }
+        }
+        let j_inc = f_inc.determinant();
+        if !(j_inc > 0.0 && j_inc.is_finite()) {
+            return Err(format!(
+                "the point inverted or degenerated (det dF = {j_inc:.3e}); the step is too long or the material too soft"
+            ));
+        }
+        for i in 0..3 {
+            self.position_m[i] += dx[i];
+        }
+        self.deformation = f_inc * self.deformation;
+        self.jacobian = self.deformation.determinant();
+        if !(self.jacobian > 0.0 && self.jacobian.is_finite()) {
+            return Err(format!("the point inverted (J = {:.3e})", self.jacobian));
+        }
+        self.volume_m3 = self.jacobian * self.reference_volume_m3;
+        let mid = (f_inc + Mat3::identity()) * 0.5;
+        let mid_inverse = mid
+            .try_inverse()
+            .ok_or_else(|| "singular midpoint deformation".to_string())?;
+        self.rate = symmetric(&((f_inc - Mat3::identity()) * mid_inverse)) / dt_s;
+        self.since_solve = f_inc * self.since_solve;
+        let phase = model.at(self.temperature_k);
+        self.elastic = update_elastic_strain(
+            &self.elastic,
+            &f_inc,
+            self.melt_fraction,
+            phase.melt_fraction,
+        );
+        self.melt_fraction = phase.melt_fraction;
+        self.stress_pa = phase.stress(self.jacobian, &self.elastic, &self.rate);
+        check_finite(&self.stress_pa)?;
+        Ok(f_inc)
+    }
+}
+
+fn check_finite(sigma: &Mat3) -> Result<(), String> {
+    if sigma.iter().all(|s| s.is_finite()) {
+        Ok(())
+    } else {
+        Err("the stress became NaN or infinite".into())
+    }
+}

@@ -1,0 +1,194 @@
+//! Reconnection (HOTM.md section 1 and section 3, step 5): as the points move, search each
+//! material point's supporting nodes again around its current position and re-solve its LME
+//! functions there (`kernel::lme`, `kernel::search` through `lme::ShapeFunctions`).
+//!
+//! A point is re-solved when its support has deformed by more than a fraction of its spacing
+//! since its last solve: `|dF_since - I| R > fraction h` (R the support radius), i.e. the
+//! farthest support node has moved by that much relative to the point. Between re-solves the
+//! gradients are pushed forward (`points`). The current spacing of a point is its reference
+//! spacing carried by the motion: `h = J^(1/3) h_0(X)`, `grad h = J^(1/3) F^-T grad_X h_0`,
+//! reach scaled alike, so an undeformed body re-solves to exactly the functions of the build.
+//! The nodes of the point's original octree leaf (the build's hull box, which keeps the point
+//! inside its nodes' hull) stay in its support whatever their distance.
+
+use super::points::PointState;
+use super::tensor::distance_from_identity;
+use crate::kernel::discretization::{Discretization, Supports};
+use crate::kernel::heat::parallel::Parallelism;
+use crate::kernel::lme::{
+    support_radius, LmeFailure, LmeParams, LocalSpacing, Scratch, ShapeFunctions, Want,
+};
+use rayon::prelude::*;
+
+/// What reconnection needs to know about the reference configuration.
+#[derive(Clone, Debug)]
+pub struct Reconnection {
+    pub params: LmeParams,
+    /// The build's spacing at each reference point.
+    reference_spacing: Vec<LocalSpacing>,
+    /// Per point, the nodes of its build hull box (CSR).
+    hull_offsets: Vec<u32>,
+    hull_nodes: Vec<u32>,
+    /// See the module doc.
+    pub fraction: f64,
+}
+
+type Row = (Vec<u32>, Vec<f64>, Vec<[f64; 3]>);
+
+impl Reconnection {
+    /// From the built discretization (reference configuration) and the spacing function the
+    /// build used (`build::LmeEvaluator::local_spacing_at`).
+    pub fn new(
+        disc: &Discretization,
+        spacing: &(dyn Fn([f64; 3]) -> LocalSpacing + Sync),
+        params: LmeParams,
+        fraction: f64,
+    ) -> Reconnection {
+        let reference_spacing: Vec<LocalSpacing> =
+            disc.points.position.iter().map(|&x| spacing(x)).collect();
+        let s = &disc.point_supports;
+        let mut hull_offsets = vec![0u32];
+        let mut hull_nodes = Vec::new();
+        for (p, sp) in reference_spacing.iter().enumerate() {
+            if let Some((lo, hi)) = sp.hull_box_m {
+                let slack = [0, 1, 2].map(|a| 1e-9 * (hi[a] - lo[a]));
+                for k in s.row(p) {
+                    let x = disc.nodes.position[s.node[k] as usize];
+                    if (0..3).all(|a| x[a] >= lo[a] - slack[a] && x[a] <= hi[a] + slack[a]) {
+                        hull_nodes.push(s.node[k]);
+                    }
+                }
+            }
+            hull_offsets.push(hull_nodes.len() as u32);
+        }
+        Reconnection {
+            params,
+            reference_spacing,
+            hull_offsets,
+            hull_nodes,
+            fraction,
+        }
+    }
+
+    /// Reference spacing h_0 of point p, m.
+    pub fn reference_spacing_m(&self, p: usize) -> f64 {
+        self.reference_spacing[p].h_m
+    }
+
+    /// Whether point p's support deformed enough to re-solve.
+    pub fn needs(&self, p: usize, point: &PointState) -> bool {
+        let sp = &self.reference_spacing[p];
+        let radius = support_radius(
+            sp.reach_m.max(sp.h_m),
+            self.params.gamma,
+            self.params.tolerance,
+        );
+        distance_from_identity(&point.since_solve) * radius > self.fraction * sp.h_m
+    }
+
+    /// The current spacing of point p (module doc).
+    pub fn current_spacing(&self, p: usize, point: &PointState) -> LocalSpacing {
+        let sp = &self.reference_spacing[p];
+        let s = point.jacobian.cbrt();
+        let f_inv_t = point
+            .deformation
+            .try_inverse()
+            .map(|m| m.transpose())
+            .unwrap_or_else(super::tensor::Mat3::identity);
+        let g = sp.gradient;
+        let gradient = [0, 1, 2].map(|i| {
+            s * (f_inv_t[(i, 0)] * g[0] + f_inv_t[(i, 1)] * g[1] + f_inv_t[(i, 2)] * g[2])
+        });
+        LocalSpacing {
+            h_m: s * sp.h_m,
+            gradient,
+            reach_m: s * sp.reach_m,
+            hull_box_m: None,
+        }
+    }
+
+    fn solve_point(
+        &self,
+        shape: &ShapeFunctions,
+        p: usize,
+        point: &PointState,
+        scratch: &mut Scratch,
+    ) -> Result<Row, LmeFailure> {
+        let spacing = self.current_spacing(p, point);
+        let x = point.position_m;
+        let fixed = shape.find_support(x, &spacing, scratch)?;
+        let hull =
+            &self.hull_nodes[self.hull_offsets[p] as usize..self.hull_offsets[p + 1] as usize];
+        if !hull.is_empty() {
+            scratch.node.extend_from_slice(hull);
+            scratch.node.sort_unstable();
+            scratch.node.dedup();
+        }
+        shape.evaluate_on_support(x, &spacing, fixed, Want::ValuesAndGradients, scratch)?;
+        Ok((
+            scratch.node.clone(),
+            scratch.value.clone(),
+            scratch.gradient.clone(),
+        ))
+    }
+
+    /// Re-solve the points with `which[p]` at their current positions over the nodes at
+    /// `node_position_m`, rebuilding `supports` (other rows kept). Resets their
+    /// `since_solve`. Returns the number re-solved, or the first failing point.
+    pub fn resolve(
+        &self,
+        par: Parallelism,
+        node_position_m: &[[f64; 3]],
+        points: &mut [PointState],
+        which: &[bool],
+        supports: &mut Supports,
+    ) -> Result<usize, (usize, LmeFailure)> {
+        let inf = f64::INFINITY;
+        // An unbounded box: moved points are never "on a face" (that restriction is for the
+        // heat fluxes' surface points).
+        let shape = ShapeFunctions::new(node_position_m, [-inf; 3], [inf; 3], self.params);
+        let work = |scratch: &mut Scratch, p: usize| -> Result<Option<Row>, (usize, LmeFailure)> {
+            if !which[p] {
+                return Ok(None);
+            }
+            self.solve_point(&shape, p, &points[p], scratch)
+                .map(Some)
+                .map_err(|e| (p, e))
+        };
+        let rows: Vec<Result<Option<Row>, (usize, LmeFailure)>> = match par {
+            Parallelism::Serial => {
+                let mut scratch = Scratch::default();
+                (0..points.len()).map(|p| work(&mut scratch, p)).collect()
+            }
+            Parallelism::Rayon => (0..points.len())
+                .into_par_iter()
+                .map_init(Scratch::default, work)
+                .collect(),
+        };
+        let mut new = Supports {
+            offsets: vec![0],
+            ..Default::default()
+        };
+        let mut count = 0;
+        for (p, row) in rows.into_iter().enumerate() {
+            match row? {
+                Some((node, value, gradient)) => {
+                    new.node.extend_from_slice(&node);
+                    new.value.extend_from_slice(&value);
+                    new.gradient.extend_from_slice(&gradient);
+                    points[p].since_solve = super::tensor::Mat3::identity();
+                    count += 1;
+                }
+                None => {
+                    let r = supports.row(p);
+                    new.node.extend_from_slice(&supports.node[r.clone()]);
+                    new.value.extend_from_slice(&supports.value[r.clone()]);
+                    new.gradient.extend_from_slice(&supports.gradient[r]);
+                }
+            }
+            new.offsets.push(new.node.len() as u32);
+        }
+        *supports = new;
+        Ok(count)
+    }
+}

@@ -1,0 +1,645 @@
+//! The mechanical state of a body and its explicit substep (HOTM.md section 3; paper eq 14):
+//! nodes (position, displacement, half-step velocity, lumped mass, forces, conditions),
+//! material points (`points::PointState`), their supports, and the energy account.
+//!
+//! One substep n -> n+1 with steps dt^(n-1/2) (previous) and dt^(n+1/2) (this one):
+//!
+//! ```text
+//! a^n        = (f_ext - f_int^n) / m                              m/s^2
+//! v^(n+1/2)  = v^(n-1/2) + (dt^(n-1/2) + dt^(n+1/2)) / 2 a^n      (first step: v^0 + dt/2 a^0)
+//! held components of v set to 0 (Fixed / Roller faces)
+//! du = dt^(n+1/2) v^(n+1/2);  x_a += du;  points advanced (dF, F, J, v, rho, stress)
+//! gradients pushed forward; points re-solved where their support deformed (reconnect)
+//! f_int^(n+1) from the new stresses and gradients
+//! W_int += du . (f_int^n + f_int^(n+1)) / 2,  W_ext += du . f_ext     J
+//! ```
+//!
+//! Energies (J): kinetic `1/2 sum m |v^(n+1)|^2` with the full-step velocity
+//! `v^(n+1) = v^(n+1/2) + dt^(n+1/2)/2 a^(n+1)`; stored = sum_p V_p W(F_p, T_p) (the model's
+//! stored energy); internal work W_int (includes viscous dissipation). Mass is constant by
+//! construction (m_p never changes; only v_p = J V_p does).
+
+use super::conditions::{constraints, external_forces};
+use super::forces::{internal_forces, lumped_mass};
+use super::phase_model::PhaseModel;
+use super::points::PointState;
+use super::reconnect::Reconnection;
+use super::stable_step::{inertial_density, point_limit, solid_wave_speed};
+use super::tensor::{von_mises, Mat3};
+use super::{MassScaling, MechanicsError, MechanicsSettings};
+use crate::kernel::build::{node_entries, NodeEntries};
+use crate::kernel::discretization::{Discretization, Supports};
+use crate::kernel::heat::parallel::{fill_with, sum, Parallelism};
+use crate::kernel::lme::{LmeParams, LocalSpacing};
+use crate::kernel::material::MaterialError;
+use crate::plan::Plan;
+use rayon::prelude::*;
+
+/// What the mechanics did, for the run summary.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MechanicsReport {
+    pub substeps: usize,
+    /// Reconnection events and points re-solved in total.
+    pub reconnections: usize,
+    pub resolved_points: usize,
+    /// Inertia factor of the solid fraction (1: none).
+    pub mass_scaling_factor: f64,
+    pub smallest_step_s: f64,
+    pub largest_step_s: f64,
+    pub kinetic_energy_j: f64,
+    pub stored_energy_j: f64,
+    /// Kinetic over stored energy (quasi-static check when mass scaling is on).
+    pub kinetic_to_internal_ratio: f64,
+    pub internal_work_j: f64,
+    pub external_work_j: f64,
+    /// Largest upward displacement of a top-face node, m.
+    pub max_surface_rise_m: f64,
+    /// Largest von Mises stress of a material point, Pa.
+    pub max_von_mises_pa: f64,
+    /// |sum m_p - initial| / initial.
+    pub mass_error: f64,
+}
+
+/// The mechanical state.
+pub struct Mechanics {
+    pub settings: MechanicsSettings,
+    models: Vec<PhaseModel>,
+    pub reference_node_m: Vec<[f64; 3]>,
+    pub node_position_m: Vec<[f64; 3]>,
+    pub displacement_m: Vec<[f64; 3]>,
+    /// v^(n+1/2), m/s.
+    pub velocity_m_per_s: Vec<[f64; 3]>,
+    /// Lumped inertial mass, kg.
+    pub node_mass_kg: Vec<f64>,
+    pub internal_force_n: Vec<[f64; 3]>,
+    pub external_force_n: Vec<[f64; 3]>,
+    /// Held velocity components per node.
+    pub held: Vec<[bool; 3]>,
+    /// Top-face nodes (for the surface rise).
+    top_nodes: Vec<u32>,
+    pub points: Vec<PointState>,
+    pub supports: Supports,
+    entries: NodeEntries,
+    entry_point: Vec<u32>,
+    reconnection: Option<Reconnection>,
+    reference_spacing_m: Vec<f64>,
+    pub mass_factor: f64,
+    pub time_s: f64,
+    last_step_s: Option<f64>,
+    pub internal_work_j: f64,
+    pub external_work_j: f64,
+    pub report: MechanicsReport,
+    initial_mass_kg: f64,
+    du: Vec<[f64; 3]>,
+    stress_volume: Vec<Mat3>,
+    f_inverse_transpose: Vec<Mat3>,
+}
+
+fn material_error(e: MaterialError) -> String {
+    e.to_string()
+}
+
+impl Mechanics {
+    /// Set up on a built discretization (the reference configuration, all points stress free
+    /// at the initial temperature). `reconnect`: the build's spacing function and LME
+    /// parameters, to re-solve moved points (None: gradients are only pushed forward, e.g.
+    /// on the Q1 grid fixture).
+    pub fn new(
+        plan: &Plan,
+        disc: &Discretization,
+        reconnect: Option<(&(dyn Fn([f64; 3]) -> LocalSpacing + Sync), LmeParams)>,
+        settings: MechanicsSettings,
+    ) -> Result<Mechanics, String> {
+        let t0 = plan.domain.initial_temperature_k;
+        let models = plan
+            .materials
+            .iter()
+            .map(|m| PhaseModel::new(m, t0))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(material_error)?;
+        if disc.point_supports.gradient.len() != disc.point_supports.node.len() {
+            return Err("material point supports carry no gradients".into());
+        }
+        if !(settings.cfl > 0.0 && settings.cfl <= 1.0) {
+            return Err(format!("CFL number {} must lie in (0, 1]", settings.cfl));
+        }
+        let mass_factor = match settings.mass_scaling {
+            MassScaling::None => 1.0,
+            MassScaling::Factor { factor } => factor,
+            MassScaling::SolidSpeed { speed_m_per_s } => models
+                .iter()
+                .map(|m| (solid_wave_speed(m, t0) / speed_m_per_s).powi(2))
+                .fold(1.0, f64::max),
+        };
+        if !(mass_factor >= 1.0 && mass_factor.is_finite()) {
+            return Err(format!("mass scaling factor {mass_factor} must be >= 1"));
+        }
+        let points: Vec<PointState> = (0..disc.points.position.len())
+            .map(|p| {
+                let m = disc.points.material[p];
+                let mut s = PointState::new(
+                    disc.points.position[p],
+                    disc.points.volume[p],
+                    models[m as usize].reference_density_kg_per_m3,
+                    m,
+                );
+                s.temperature_k = t0;
+                s
+            })
+            .collect();
+        let n = disc.nodes.position.len();
+        let reconnection = reconnect.map(|(spacing, params)| {
+            Reconnection::new(disc, spacing, params, settings.reconnect_fraction)
+        });
+        let reference_spacing_m = match &reconnection {
+            Some(r) => (0..points.len())
+                .map(|p| r.reference_spacing_m(p))
+                .collect(),
+            None => disc.points.spacing.clone(),
+        };
+        let point_mass: Vec<f64> = points.iter().map(|p| p.mass_kg).collect();
+        let (lo, hi) = plan.domain.shape.bounds();
+        let top_nodes = crate::kernel::build::nodes_on_face(
+            &disc.nodes.position,
+            lo,
+            hi,
+            crate::kernel::discretization::FaceId::ZMax,
+        );
+        let supports = disc.point_supports.clone();
+        let entries = node_entries(&supports, n);
+        let mut mech = Mechanics {
+            external_force_n: external_forces(disc, &point_mass, &settings.loads),
+            held: constraints(plan, disc),
+            settings,
+            models,
+            reference_node_m: disc.nodes.position.clone(),
+            node_position_m: disc.nodes.position.clone(),
+            displacement_m: vec![[0.0; 3]; n],
+            velocity_m_per_s: vec![[0.0; 3]; n],
+            node_mass_kg: vec![0.0; n],
+            internal_force_n: vec![[0.0; 3]; n],
+            top_nodes,
+            entry_point: entry_points(&supports),
+            supports,
+            entries,
+            reconnection,
+            reference_spacing_m,
+            mass_factor,
+            time_s: 0.0,
+            last_step_s: None,
+            internal_work_j: 0.0,
+            external_work_j: 0.0,
+            report: MechanicsReport::default(),
+            initial_mass_kg: point_mass.iter().sum(),
+            du: vec![[0.0; 3]; n],
+            stress_volume: Vec::new(),
+            f_inverse_transpose: Vec::new(),
+            points,
+        };
+        mech.update_mass();
+        mech.update_internal_forces();
+        Ok(mech)
+    }
+
+    fn par(&self) -> Parallelism {
+        self.settings.parallelism
+    }
+
+    pub fn model(&self, material: u16) -> &PhaseModel {
+        &self.models[material as usize]
+    }
+
+    fn update_mass(&mut self) {
+        let factor = self.mass_factor;
+        let inertial: Vec<f64> = self
+            .points
+            .iter()
+            .map(|p| inertial_density(p, factor) * p.volume_m3)
+            .collect();
+        lumped_mass(
+            self.par(),
+            &self.supports,
+            &self.entries,
+            &inertial,
+            &mut self.node_mass_kg,
+        );
+    }
+
+    fn update_internal_forces(&mut self) {
+        let mut sv = std::mem::take(&mut self.stress_volume);
+        sv.resize(self.points.len(), Mat3::zeros());
+        let points = &self.points;
+        fill_with(self.par(), &mut sv, |p| {
+            points[p].stress_pa * points[p].volume_m3
+        });
+        internal_forces(
+            self.par(),
+            &self.supports,
+            &self.entries,
+            &sv,
+            &mut self.internal_force_n,
+        );
+        self.stress_volume = sv;
+    }
+
+    /// Freeze new nodal temperatures (K): point temperatures by interpolation, stresses at
+    /// the new temperatures, forces and (with mass scaling) masses updated.
+    pub fn set_nodal_temperatures(&mut self, nodal_k: &[f64]) -> Result<(), MechanicsError> {
+        let supports = &self.supports;
+        let temps: Vec<f64> = (0..self.points.len())
+            .map(|p| {
+                supports
+                    .row(p)
+                    .map(|k| supports.value[k] * nodal_k[supports.node[k] as usize])
+                    .sum()
+            })
+            .collect();
+        self.set_point_temperatures(&temps)
+    }
+
+    /// Freeze new point temperatures (K), as `set_nodal_temperatures`.
+    pub fn set_point_temperatures(&mut self, point_k: &[f64]) -> Result<(), MechanicsError> {
+        let models = &self.models;
+        let time_s = self.time_s;
+        let failure = self
+            .points
+            .par_iter_mut()
+            .enumerate()
+            .filter_map(|(p, point)| {
+                point.temperature_k = point_k[p];
+                point
+                    .refresh_stress(&models[point.material as usize])
+                    .err()
+                    .map(|cause| (p, cause))
+            })
+            .min_by_key(|(p, _)| *p);
+        if let Some((p, cause)) = failure {
+            return Err(self.error(p, cause, time_s));
+        }
+        if self.mass_factor != 1.0 {
+            self.update_mass();
+        }
+        self.update_internal_forces();
+        Ok(())
+    }
+
+    fn error(&self, p: usize, cause: String, time_s: f64) -> MechanicsError {
+        MechanicsError {
+            cause,
+            point: p,
+            position_m: self.points[p].position_m,
+            time_s,
+        }
+    }
+
+    /// The point velocity magnitude sum_a N_a v_a, m/s.
+    fn point_speed(&self, p: usize) -> f64 {
+        let s = &self.supports;
+        let mut v = [0.0; 3];
+        for k in s.row(p) {
+            let va = self.velocity_m_per_s[s.node[k] as usize];
+            for d in 0..3 {
+                v[d] += s.value[k] * va[d];
+            }
+        }
+        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+    }
+
+    /// The stable step now, s, and the point that sets it.
+    pub fn stable_step(&self) -> (f64, usize) {
+        let cfl = self.settings.cfl;
+        let factor = self.mass_factor;
+        let limits: Vec<f64> = (0..self.points.len())
+            .into_par_iter()
+            .map(|p| {
+                let point = &self.points[p];
+                point_limit(
+                    point,
+                    &self.models[point.material as usize],
+                    self.reference_spacing_m[p],
+                    self.point_speed(p),
+                    factor,
+                    cfl,
+                )
+            })
+            .collect();
+        let mut best = (f64::INFINITY, 0);
+        for (p, &dt) in limits.iter().enumerate() {
+            if dt < best.0 || dt.is_nan() {
+                best = (dt, p);
+            }
+        }
+        best
+    }
+
+    /// One explicit substep of `dt_s` (module doc).
+    pub fn substep(&mut self, dt_s: f64) -> Result<(), MechanicsError> {
+        let dt_avg = 0.5 * (self.last_step_s.unwrap_or(0.0) + dt_s);
+        let n = self.node_position_m.len();
+        // Mass-proportional damping c (1/s), centred in time:
+        // v+ = ((1 - c dt/2) v- + dt a) / (1 + c dt/2).
+        let c = 0.5 * self.settings.damping_per_s * dt_avg;
+        let mut du = std::mem::take(&mut self.du);
+        for a in 0..n {
+            let m = self.node_mass_kg[a];
+            let v = &mut self.velocity_m_per_s[a];
+            if m > 0.0 {
+                for d in 0..3 {
+                    let acc = (self.external_force_n[a][d] - self.internal_force_n[a][d]) / m;
+                    v[d] = ((1.0 - c) * v[d] + dt_avg * acc) / (1.0 + c);
+                }
+            }
+            for d in 0..3 {
+                if self.held[a][d] {
+                    v[d] = 0.0;
+                }
+                du[a][d] = dt_s * v[d];
+            }
+        }
+        let result = self.apply_increments(&du, dt_s);
+        self.du = du;
+        result
+    }
+
+    /// Move the nodes by `du` (m) over `dt_s` and update everything that follows: material
+    /// points, gradients, reconnection, masses, internal forces, work (the kinematic half of
+    /// `substep`; tests call it to impose a displacement field).
+    pub fn apply_increments(&mut self, du: &[[f64; 3]], dt_s: f64) -> Result<(), MechanicsError> {
+        let n = self.node_position_m.len();
+        for a in 0..n {
+            for d in 0..3 {
+                self.node_position_m[a][d] += du[a][d];
+                self.displacement_m[a][d] += du[a][d];
+            }
+        }
+        // Material points.
+        let models = &self.models;
+        let supports = &self.supports;
+        let mut finv = std::mem::take(&mut self.f_inverse_transpose);
+        finv.resize(self.points.len(), Mat3::identity());
+        let failure = self
+            .points
+            .par_iter_mut()
+            .zip(finv.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .filter_map(|(p, (point, fit))| {
+                let r = supports.row(p);
+                let result = point
+                    .advance(
+                        &supports.node[r.clone()],
+                        &supports.value[r.clone()],
+                        &supports.gradient[r],
+                        du,
+                        dt_s,
+                        &models[point.material as usize],
+                    )
+                    .and_then(|f_inc| {
+                        f_inc
+                            .try_inverse()
+                            .map(|i| i.transpose())
+                            .ok_or_else(|| "singular dF".to_string())
+                    });
+                match result {
+                    Ok(m) => {
+                        *fit = m;
+                        None
+                    }
+                    Err(cause) => Some((p, cause)),
+                }
+            })
+            .min_by_key(|(p, _)| *p);
+        if let Some((p, cause)) = failure {
+            self.f_inverse_transpose = finv;
+            return Err(self.error(p, cause, self.time_s + dt_s));
+        }
+        // Push the gradients forward.
+        let entry_point = &self.entry_point;
+        self.supports
+            .gradient
+            .par_iter_mut()
+            .with_min_len(4096)
+            .enumerate()
+            .for_each(|(k, g)| {
+                let m = &finv[entry_point[k] as usize];
+                *g = [0, 1, 2].map(|i| m[(i, 0)] * g[0] + m[(i, 1)] * g[1] + m[(i, 2)] * g[2]);
+            });
+        self.f_inverse_transpose = finv;
+        self.time_s += dt_s;
+        self.last_step_s = Some(dt_s);
+        self.report.substeps += 1;
+        self.report.smallest_step_s = if self.report.substeps == 1 {
+            dt_s
+        } else {
+            self.report.smallest_step_s.min(dt_s)
+        };
+        self.report.largest_step_s = self.report.largest_step_s.max(dt_s);
+        self.reconnect_if_needed()?;
+        if self.mass_factor != 1.0 {
+            self.update_mass();
+        }
+        let old = self.internal_force_n.clone();
+        self.update_internal_forces();
+        let mut w_int = 0.0;
+        let mut w_ext = 0.0;
+        for a in 0..n {
+            for d in 0..3 {
+                w_int += du[a][d] * 0.5 * (old[a][d] + self.internal_force_n[a][d]);
+                w_ext += du[a][d] * self.external_force_n[a][d];
+            }
+        }
+        self.internal_work_j += w_int;
+        self.external_work_j += w_ext;
+        Ok(())
+    }
+
+    fn reconnect_if_needed(&mut self) -> Result<(), MechanicsError> {
+        let Some(rec) = &self.reconnection else {
+            return Ok(());
+        };
+        let which: Vec<bool> = self
+            .points
+            .iter()
+            .enumerate()
+            .map(|(p, point)| rec.needs(p, point))
+            .collect();
+        if !which.iter().any(|&w| w) {
+            return Ok(());
+        }
+        let par = self.settings.parallelism;
+        match rec.resolve(
+            par,
+            &self.node_position_m,
+            &mut self.points,
+            &which,
+            &mut self.supports,
+        ) {
+            Ok(count) => {
+                self.report.reconnections += 1;
+                self.report.resolved_points += count;
+                self.entries = node_entries(&self.supports, self.node_position_m.len());
+                self.entry_point = entry_points(&self.supports);
+                self.update_mass();
+                Ok(())
+            }
+            Err((p, failure)) => Err(self.error(
+                p,
+                format!("re-solving its shape functions failed: {failure}"),
+                self.time_s,
+            )),
+        }
+    }
+
+    /// Re-solve every point now (tests; the substep re-solves only where needed).
+    pub fn reconnect_all(&mut self) -> Result<usize, MechanicsError> {
+        let Some(rec) = &self.reconnection else {
+            return Ok(0);
+        };
+        let which = vec![true; self.points.len()];
+        let par = self.settings.parallelism;
+        let count = rec
+            .resolve(
+                par,
+                &self.node_position_m,
+                &mut self.points,
+                &which,
+                &mut self.supports,
+            )
+            .map_err(|(p, f)| self.error(p, format!("re-solving failed: {f}"), self.time_s))?;
+        self.entries = node_entries(&self.supports, self.node_position_m.len());
+        self.entry_point = entry_points(&self.supports);
+        self.update_mass();
+        self.update_internal_forces();
+        Ok(count)
+    }
+
+    /// March `duration_s` with stable steps (the last one clipped to land exactly); returns
+    /// the substeps taken.
+    pub fn advance(&mut self, duration_s: f64) -> Result<usize, MechanicsError> {
+        let end = self.time_s + duration_s;
+        let mut taken = 0;
+        while self.time_s < end - 1e-12 * duration_s.abs().max(1e-300) {
+            let (stable, p) = self.stable_step();
+            if !(stable > 0.0 && stable.is_finite()) {
+                return Err(self.error(
+                    p,
+                    format!("the stable step is {stable:e} s (sound speed not finite)"),
+                    self.time_s,
+                ));
+            }
+            let remaining = end - self.time_s;
+            // Avoid a sliver: split the last two steps evenly.
+            let dt = if remaining <= stable {
+                remaining
+            } else if remaining < 2.0 * stable {
+                0.5 * remaining
+            } else {
+                stable
+            };
+            self.substep(dt)?;
+            taken += 1;
+        }
+        Ok(taken)
+    }
+
+    /// Full-step velocity v^(n+1) = v^(n+1/2) + dt/2 a^(n+1) at node a, m/s.
+    pub fn full_step_velocity(&self, a: usize) -> [f64; 3] {
+        let half = 0.5 * self.last_step_s.unwrap_or(0.0);
+        let m = self.node_mass_kg[a];
+        let mut v = self.velocity_m_per_s[a];
+        if m > 0.0 {
+            for d in 0..3 {
+                v[d] += half * (self.external_force_n[a][d] - self.internal_force_n[a][d]) / m;
+                if self.held[a][d] {
+                    v[d] = 0.0;
+                }
+            }
+        }
+        v
+    }
+
+    /// Kinetic energy 1/2 sum m |v^(n+1)|^2 with the inertial (possibly mass-scaled) masses, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        sum(self.par(), self.node_position_m.len(), |a| {
+            let v = self.full_step_velocity(a);
+            0.5 * self.node_mass_kg[a] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+        })
+    }
+
+    /// Stored energy sum_p V_p W(F_p, T_p), J.
+    pub fn stored_energy(&self) -> f64 {
+        sum(self.par(), self.points.len(), |p| {
+            let point = &self.points[p];
+            let phase = self.models[point.material as usize].at(point.temperature_k);
+            point.reference_volume_m3 * phase.stored_energy(point.jacobian, &point.elastic)
+        })
+    }
+
+    /// Total point mass, kg.
+    pub fn total_mass(&self) -> f64 {
+        sum(self.par(), self.points.len(), |p| {
+            self.points[p].density_kg_per_m3() * self.points[p].volume_m3
+        })
+    }
+
+    /// Largest upward displacement of a top-face node, m.
+    pub fn max_surface_rise(&self) -> f64 {
+        self.top_nodes
+            .iter()
+            .map(|&a| self.displacement_m[a as usize][2])
+            .fold(0.0, f64::max)
+    }
+
+    pub fn max_von_mises(&self) -> f64 {
+        self.points
+            .iter()
+            .map(|p| von_mises(&p.stress_pa))
+            .fold(0.0, f64::max)
+    }
+
+    /// The report with the energies and extremes of the current state.
+    pub fn finish_report(&mut self) -> MechanicsReport {
+        let mut r = self.report.clone();
+        r.mass_scaling_factor = self.mass_factor;
+        r.kinetic_energy_j = self.kinetic_energy();
+        r.stored_energy_j = self.stored_energy();
+        r.kinetic_to_internal_ratio = if r.stored_energy_j > 0.0 {
+            r.kinetic_energy_j / r.stored_energy_j
+        } else {
+            0.0
+        };
+        r.internal_work_j = self.internal_work_j;
+        r.external_work_j = self.external_work_j;
+        r.max_surface_rise_m = self.max_surface_rise();
+        r.max_von_mises_pa = self.max_von_mises();
+        r.mass_error = (self.total_mass() - self.initial_mass_kg).abs() / self.initial_mass_kg;
+        self.report = r.clone();
+        r
+    }
+
+    /// Interpolated nodal displacement at the material points is not needed by outputs; the
+    /// point pressure -tr(sigma)/3, Pa.
+    pub fn point_pressure(&self, p: usize) -> f64 {
+        -self.points[p].stress_pa.trace() / 3.0
+    }
+
+    /// Young's modulus of the blend at point p, Pa: (1 - alpha) E(T) (zero in the melt, as
+    /// in the paper's figure 5).
+    pub fn point_young(&self, p: usize) -> f64 {
+        let point = &self.points[p];
+        let phase = self.models[point.material as usize].at(point.temperature_k);
+        let g = phase.shear_pa;
+        let k = phase.bulk_pa;
+        (1.0 - phase.melt_fraction) * 9.0 * k * g / (3.0 * k + g)
+    }
+}
+
+fn entry_points(supports: &Supports) -> Vec<u32> {
+    let mut out = vec![0u32; supports.node.len()];
+    for p in 0..supports.n_rows() {
+        for k in supports.row(p) {
+            out[k] = p as u32;
+        }
+    }
+    out
+}

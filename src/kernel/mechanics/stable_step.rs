@@ -1,0 +1,60 @@
+//! The stable explicit step from the current state (HOTM.md section 3, step 1):
+//!
+//! ```text
+//! dt = CFL min_p min( h_p / (c_p + |v_p|),  h_p^2 rho_p / (2 (4/3) alpha eta) )
+//! c_p = sqrt((K_t + 4/3 G) / rho_p),   h_p = h_p,0 J^(1/3)
+//! ```
+//!
+//! K_t is the blend's tangent bulk modulus at the current J (the Tait liquid stiffens under
+//! compression: recomputed every step), G the solid fraction's shear modulus, rho_p the
+//! inertial density (mass-scaled in the solid fraction: rho (1 + (s - 1)(1 - alpha))), v_p the
+//! material point's velocity, and the second term the explicit limit of the viscous
+//! diffusion. Units: s, m, m/s, Pa, kg/m^3.
+//!
+//! Mass scaling (HOTM.md section 3): the inertia of the solid fraction only, by a factor s >= 1
+//! (wave speed / sqrt(s), step * sqrt(s)); never the heat capacity. A legitimate choice for
+//! quasi-static solid regions; the kinetic to internal energy ratio tells whether it held.
+
+use super::phase_model::PhaseModel;
+use super::points::PointState;
+
+/// The inertial density of a point, kg/m^3, with the solid mass scaling `factor`.
+pub fn inertial_density(point: &PointState, factor: f64) -> f64 {
+    point.density_kg_per_m3() * (1.0 + (factor - 1.0) * (1.0 - point.melt_fraction))
+}
+
+/// The stable step limit of one point, s.
+pub fn point_limit(
+    point: &PointState,
+    model: &PhaseModel,
+    reference_spacing_m: f64,
+    speed_m_per_s: f64,
+    mass_factor: f64,
+    cfl: f64,
+) -> f64 {
+    let phase = model.at(point.temperature_k);
+    let (bulk, shear) = phase.wave_moduli(point.jacobian);
+    let rho = inertial_density(point, mass_factor);
+    let c = ((bulk + 4.0 / 3.0 * shear) / rho).sqrt();
+    let h = reference_spacing_m * point.jacobian.cbrt();
+    let mut dt = h / (c + speed_m_per_s);
+    let viscosity = phase.melt_fraction * phase.viscosity_pa_s;
+    if viscosity > 0.0 {
+        dt = dt.min(h * h * rho / (2.0 * 4.0 / 3.0 * viscosity));
+    }
+    cfl * dt
+}
+
+/// Dilatational wave speed of the solid at temperature `t_k` and J = J_th (stress free), m/s.
+pub fn solid_wave_speed(model: &PhaseModel, t_k: f64) -> f64 {
+    let mut phase = model.at(t_k);
+    phase.melt_fraction = 0.0;
+    let (bulk, shear) = phase.wave_moduli(phase.thermal_volume_ratio);
+    ((bulk + 4.0 / 3.0 * shear) / model.reference_density_kg_per_m3).sqrt()
+}
+
+/// Tait sound speed of the liquid at its stress-free density at `t_k`: sqrt(C / rho_l), m/s.
+pub fn liquid_sound_speed(model: &PhaseModel, t_k: f64) -> f64 {
+    let phase = model.at(t_k);
+    (phase.tait_c_pa * phase.fluid_volume_ratio / model.reference_density_kg_per_m3).sqrt()
+}

@@ -1,0 +1,169 @@
+//! Plans and discretizations for the mechanics tests (`tests/mech_*.rs`): small boxes on the
+//! LME discretization that `hotm run` uses (`kernel::build`), with elastic or liquid test
+//! materials.
+#![allow(dead_code)]
+
+use hotm::kernel::build::{build, BuildOptions, LmeEvaluator};
+use hotm::kernel::discretization::Discretization;
+use hotm::kernel::mechanics::{Mechanics, MechanicsSettings};
+use hotm::plan::*;
+
+fn phase(rho: f64) -> PhaseProperties {
+    PhaseProperties {
+        density_kg_per_m3: Table::constant(rho),
+        conductivity_w_per_m_k: Table::constant(20.0),
+        heat_capacity_j_per_kg_k: Table::constant(500.0),
+        expansion_per_k: None,
+        young_pa: None,
+        poisson: None,
+        viscosity_pa_s: None,
+        tait: None,
+    }
+}
+
+/// A solid that never melts in the tests (solidus 1e5 K).
+pub fn elastic_material(young_pa: f64, poisson: f64, expansion_per_k: f64, rho: f64) -> Material {
+    let mut solid = phase(rho);
+    solid.young_pa = Some(Table::constant(young_pa));
+    solid.poisson = Some(Table::constant(poisson));
+    solid.expansion_per_k = Some(Table::constant(expansion_per_k));
+    let mut liquid = phase(rho);
+    liquid.tait = Some(Tait {
+        c_pa: 7e7,
+        gamma: 7.0,
+    });
+    liquid.viscosity_pa_s = Some(Table::constant(7e-3));
+    Material {
+        id: "elastic".into(),
+        name: "elastic test solid".into(),
+        source: "test".into(),
+        solidus_k: 1e5,
+        liquidus_k: 1.1e5,
+        boiling_k: None,
+        latent_heat_fusion_j_per_kg: 0.0,
+        latent_heat_vaporization_j_per_kg: None,
+        solid,
+        liquid,
+        gas: None,
+    }
+}
+
+/// A liquid at any temperature above 200 K (solidus 100 K, liquidus 200 K), with the same
+/// density as its (unused) solid so the Tait reference state is the initial one (J_l = 1).
+pub fn liquid_material(rho: f64, tait_c_pa: f64, gamma: f64, viscosity_pa_s: f64) -> Material {
+    let mut m = elastic_material(200e9, 0.3, 0.0, rho);
+    m.id = "liquid".into();
+    m.solidus_k = 100.0;
+    m.liquidus_k = 200.0;
+    m.liquid.tait = Some(Tait {
+        c_pa: tait_c_pa,
+        gamma,
+    });
+    m.liquid.viscosity_pa_s = Some(Table::constant(viscosity_pa_s));
+    m
+}
+
+pub fn faces(mechanical: [MechanicalFace; 6]) -> Boundaries {
+    let f = |m: MechanicalFace| Face {
+        thermal: ThermalFace::adiabatic(300.0),
+        mechanical: m,
+    };
+    Boundaries {
+        x_min: f(mechanical[0]),
+        x_max: f(mechanical[1]),
+        y_min: f(mechanical[2]),
+        y_max: f(mechanical[3]),
+        z_min: f(mechanical[4]),
+        z_max: f(mechanical[5]),
+    }
+}
+
+/// A box [min, max] (top at z = max) sampled uniformly at spacing `h_m`, T0 = 300 K.
+pub fn box_plan(
+    min_m: [f64; 3],
+    max_m: [f64; 3],
+    h_m: f64,
+    material: Material,
+    boundaries: Boundaries,
+) -> Plan {
+    Plan {
+        version: PLAN_VERSION,
+        scene: "mechanics test".into(),
+        domain: Domain {
+            shape: Shape::Box { min_m, max_m },
+            material: 0,
+            initial_temperature_k: 300.0,
+            symmetric_about_y0: false,
+        },
+        materials: vec![material],
+        laser: Laser {
+            power_w: 0.0,
+            radius_m: 1e-4,
+            absorptivity: 0.0,
+            profile: Profile::Gaussian,
+        },
+        scan: Scan {
+            segments: vec![],
+            end_s: 0.0,
+            laser_on_length_m: 0.0,
+            region_outlines_m: vec![],
+        },
+        boundaries,
+        resolution: Resolution {
+            finest_m: h_m,
+            coarsest_m: h_m,
+            refine_within_m: 0.0,
+            lme_gamma: None,
+            points_per_cell_edge: None,
+        },
+        physics: Physics {
+            on: vec![Operator::Conduction, Operator::Mechanics],
+            left_out: vec![],
+        },
+        time: TimeControl {
+            end_s: 1e-3,
+            max_travel_per_step_radii: 0.25,
+            fixed_step_s: None,
+            max_step_s: None,
+            min_step_s: 1e-12,
+            max_temperature_change_k: 100.0,
+        },
+        outputs: Outputs::default(),
+        reference: None,
+        estimate: Estimate::default(),
+    }
+}
+
+pub fn discretize(plan: &Plan) -> (Discretization, LmeEvaluator) {
+    build(plan, &BuildOptions::for_plan(plan)).expect("build")
+}
+
+/// Mechanics on the plan's LME discretization, with LME re-solves enabled.
+pub fn mechanics(
+    plan: &Plan,
+    disc: &Discretization,
+    eval: &LmeEvaluator,
+    settings: MechanicsSettings,
+) -> Mechanics {
+    let spacing = |x: [f64; 3]| eval.local_spacing_at(x);
+    Mechanics::new(
+        plan,
+        disc,
+        Some((&spacing, eval.shape_functions().params)),
+        settings,
+    )
+    .expect("mechanics setup")
+}
+
+/// Mean x-velocity (full step) of the nodes whose reference x equals `x_m`.
+pub fn plane_velocity(mech: &Mechanics, x_m: f64, axis: usize) -> f64 {
+    let mut sum = 0.0;
+    let mut count = 0.0;
+    for a in 0..mech.reference_node_m.len() {
+        if (mech.reference_node_m[a][0] - x_m).abs() < 1e-12 {
+            sum += mech.full_step_velocity(a)[axis];
+            count += 1.0;
+        }
+    }
+    sum / count
+}
