@@ -54,6 +54,10 @@ pub struct MechanicsSettings {
     pub mass_scaling: MassScaling,
     /// Re-solve a point's LME functions when its support has deformed by more than this
     /// fraction of its spacing since the last solve (|dF_since - I| R > fraction h).
+    /// Default 0.5: re-solved functions at moved points are no longer integrated consistently
+    /// by the old point volumes, and under pressure that injects spurious forces (measured on
+    /// `tests/mech_liquid.rs`: a liquid block at 5 MPa re-solved at 0.1 grew a disturbance
+    /// that inverted a point after 35 periods; without re-solves it stays at rest).
     pub reconnect_fraction: f64,
     pub loads: ExternalLoads,
     /// Mass-proportional damping coefficient, 1/s (0: none). For dynamic relaxation to a
@@ -67,7 +71,7 @@ impl Default for MechanicsSettings {
         MechanicsSettings {
             cfl: 0.5,
             mass_scaling: MassScaling::None,
-            reconnect_fraction: 0.1,
+            reconnect_fraction: 0.5,
             loads: ExternalLoads::default(),
             damping_per_s: 0.0,
             parallelism: Default::default(),
