@@ -586,6 +586,14 @@ impl ShapeEvaluator for LmeEvaluator {
             Ok(())
         })
     }
+
+    fn lme_spacing_at(&self, x_m: [f64; 3]) -> Option<LocalSpacing> {
+        Some(self.local_spacing_at(x_m))
+    }
+
+    fn lme_params(&self) -> Option<LmeParams> {
+        Some(self.shape.params)
+    }
 }
 
 /// The inverse of a CSR support table: for every node, the entries (indices into

@@ -120,4 +120,16 @@ pub enum EvalError {
 pub trait ShapeEvaluator: Sync {
     /// Append `(node index, N_a(x))` for the nodes supporting `x` to `out` (cleared first).
     fn values_at(&self, x_m: [f64; 3], out: &mut Vec<(u32, f64)>) -> Result<(), EvalError>;
+
+    /// The LME spacing the build used at `x_m` (h, grad h, reach, hull box), when these are
+    /// LME shape functions: the mechanics re-solves moved points with it. None otherwise.
+    fn lme_spacing_at(&self, x_m: [f64; 3]) -> Option<crate::kernel::lme::LocalSpacing> {
+        let _ = x_m;
+        None
+    }
+
+    /// The LME parameters, when these are LME shape functions.
+    fn lme_params(&self) -> Option<crate::kernel::lme::LmeParams> {
+        None
+    }
 }

@@ -87,6 +87,9 @@ pub struct RunOptions {
     pub newton: NewtonSettings,
     pub discretization: DiscretizationChoice,
     pub peak: PeakSampling,
+    /// Mechanics numerics (used only when the plan's physics includes mechanics).
+    #[serde(default)]
+    pub mechanics: super::mechanics::coupling::MechanicsRunOptions,
 }
 
 impl Default for RunOptions {
@@ -99,6 +102,7 @@ impl Default for RunOptions {
             newton: NewtonSettings::default(),
             discretization: DiscretizationChoice::default(),
             peak: PeakSampling::default(),
+            mechanics: Default::default(),
         }
     }
 }
@@ -173,6 +177,12 @@ pub struct RunResults {
     pub temperature_k: Vec<f64>,
     /// Nodal peak temperatures, K.
     pub peak_field_k: Vec<f64>,
+    /// What the mechanics did (None when the plan leaves mechanics out).
+    #[serde(default)]
+    pub mechanics: Option<super::mechanics::MechanicsReport>,
+    /// Final nodal displacements, m (empty without mechanics).
+    #[serde(default)]
+    pub displacement_m: Vec<[f64; 3]>,
 }
 
 /// A failure of the kernel: what failed, where, when and what to try.
@@ -512,6 +522,18 @@ fn time_loop(
         }
         _ => None,
     };
+    // Mechanics only when the plan asks for it: a thermal-only scene runs exactly as before.
+    let mut mechanics = if plan.physics.has(Operator::Mechanics) {
+        Some(super::mechanics::coupling::start(
+            plan,
+            disc,
+            shapes,
+            &options.mechanics,
+            par,
+        )?)
+    } else {
+        None
+    };
     let setup_s = setup_start.elapsed().as_secs_f64();
 
     observer.on_step(&StepView {
@@ -635,6 +657,14 @@ fn time_loop(
                 probes.update(&temperature, dt_prev, dt);
             }
             previous_dt = Some(dt);
+            if let Some(mech) = mechanics.as_mut() {
+                super::mechanics::coupling::follow_thermal_step(
+                    mech,
+                    &temperature,
+                    dt,
+                    counts.steps,
+                )?;
+            }
             control.accepted(
                 dt,
                 report.max_change_k,
@@ -755,6 +785,11 @@ fn time_loop(
         end_time_s: t,
         temperature_k: temperature,
         peak_field_k: peak,
+        displacement_m: mechanics
+            .as_ref()
+            .map(|m| m.displacement_m.clone())
+            .unwrap_or_default(),
+        mechanics: mechanics.as_mut().map(|m| m.finish_report()),
     })
 }
 

@@ -51,6 +51,31 @@ pub struct LeftOutSummary {
     pub reason: String,
 }
 
+/// What the mechanics did (present only when the plan runs mechanics).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MechanicsSummary {
+    /// Largest upward displacement of the top face, m.
+    pub max_surface_rise_m: f64,
+    /// Largest von Mises stress at a material point at the end, Pa.
+    pub max_von_mises_pa: f64,
+    /// Thermal steps and the mechanical substeps inside them.
+    pub thermal_steps: usize,
+    pub substeps: usize,
+    pub smallest_substep_s: f64,
+    /// Factor on the solid's inertia (1: no mass scaling).
+    pub mass_scaling_factor: f64,
+    /// Kinetic over stored elastic energy at the end (small: quasi-static).
+    pub kinetic_to_internal_ratio: f64,
+    #[serde(rename = "kinetic_energy_J")]
+    pub kinetic_energy_j: f64,
+    #[serde(rename = "stored_energy_J")]
+    pub stored_energy_j: f64,
+    /// Points whose shape functions were re-solved at moved positions, in total.
+    pub resolved_points: usize,
+    /// |total mass - initial| / initial.
+    pub mass_error: f64,
+}
+
 /// The summary of one run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -69,6 +94,8 @@ pub struct Summary {
     pub left_out: Vec<LeftOutSummary>,
     /// Wall-time split, s.
     pub timings: crate::kernel::run::Timings,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mechanics: Option<MechanicsSummary>,
 }
 
 /// A finite value, or None (JSON `null`) for a NaN or infinity, so no NaN reaches a summary.
@@ -120,6 +147,19 @@ impl Summary {
                 })
                 .collect(),
             timings: results.timings,
+            mechanics: results.mechanics.as_ref().map(|m| MechanicsSummary {
+                max_surface_rise_m: m.max_surface_rise_m,
+                max_von_mises_pa: m.max_von_mises_pa,
+                thermal_steps: results.counts.steps,
+                substeps: m.substeps,
+                smallest_substep_s: m.smallest_step_s,
+                mass_scaling_factor: m.mass_scaling_factor,
+                kinetic_to_internal_ratio: m.kinetic_to_internal_ratio,
+                kinetic_energy_j: m.kinetic_energy_j,
+                stored_energy_j: m.stored_energy_j,
+                resolved_points: m.resolved_points,
+                mass_error: m.mass_error,
+            }),
         }
     }
 
@@ -142,6 +182,15 @@ impl Summary {
         check("energy.convected_J", self.energy.convected_j);
         check("energy.radiated_J", self.energy.radiated_j);
         check("energy.balance_error", self.energy.balance_error);
+        if let Some(m) = &self.mechanics {
+            check("mechanics.max_surface_rise_m", m.max_surface_rise_m);
+            check("mechanics.max_von_mises_pa", m.max_von_mises_pa);
+            check(
+                "mechanics.kinetic_to_internal_ratio",
+                m.kinetic_to_internal_ratio,
+            );
+            check("mechanics.mass_error", m.mass_error);
+        }
         bad
     }
 }

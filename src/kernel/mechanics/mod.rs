@@ -18,7 +18,9 @@
 //! Temperatures are frozen during mechanical substeps (set with `set_nodal_temperatures`); the
 //! caller (the staggered loop in `kernel::run`) advances heat in between.
 
+pub mod artificial_viscosity;
 pub mod conditions;
+pub mod coupling;
 pub mod forces;
 pub mod phase_model;
 pub mod points;
@@ -63,6 +65,8 @@ pub struct MechanicsSettings {
     /// Mass-proportional damping coefficient, 1/s (0: none). For dynamic relaxation to a
     /// quasi-static state; it dissipates energy, so leave it 0 for dynamics.
     pub damping_per_s: f64,
+    /// Artificial viscosity coefficient kappa (`artificial_viscosity`), dimensionless; 0: none.
+    pub artificial_viscosity: f64,
     pub parallelism: crate::kernel::heat::parallel::Parallelism,
 }
 
@@ -74,6 +78,7 @@ impl Default for MechanicsSettings {
             reconnect_fraction: 0.5,
             loads: ExternalLoads::default(),
             damping_per_s: 0.0,
+            artificial_viscosity: 0.0,
             parallelism: Default::default(),
         }
     }

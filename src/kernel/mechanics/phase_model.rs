@@ -22,6 +22,10 @@
 //!   when alpha rises from alpha_0 to alpha_1, `b_e` relaxes towards I by the fraction
 //!   (alpha_1 - alpha_0) / (1 - alpha_0) (so a fully molten point is shear stress free, and it
 //!   resolidifies stress free in shear). Valid for small elastic strains (metals), any rotation.
+//! * Melting also resets the solid's volumetric reference (`PointState::solid_reference`):
+//!   material that melted and resolidifies starts stress free at the liquid's volume and then
+//!   contracts thermally; without it the resolidified track carried GPa tensile stresses
+//!   (J_e = J_l / J_th = 1.04 for IN625) and tangled the points behind the pool.
 //! * The secant expansion a(T) is taken relative to the body's initial temperature T_0 (the
 //!   table's own base, 21 degC for IN625, is within a few kelvin of the usual 293 K start).
 //! * The liquid pressure is gauge, zero at the liquid's own density rho_liquid(T) (so a melt

@@ -12,7 +12,7 @@
 //! sum_a x_a^(n+1) (x) dF^-T grad N_a = dF dF^-1 = I. `det dF <= 0` (an inverted point) or a
 //! non-finite value is reported, never clamped.
 
-use super::phase_model::{update_elastic_strain, PhaseModel};
+use super::phase_model::{update_elastic_strain, PhaseModel, PhaseState};
 use super::tensor::{symmetric, Mat3};
 
 /// One material point's mechanical state.
@@ -44,6 +44,10 @@ pub struct PointState {
     pub since_solve: Mat3,
     /// Index into the plan's materials.
     pub material: u16,
+    /// The solid's stress-free volume ratio relative to the thermal one, s: the solid part
+    /// uses J_e = J / (J_th s). 1 for material never molten; reset to J / J_th while fully
+    /// liquid, so resolidified material starts stress free (`phase_with_reference`).
+    pub solid_reference: f64,
 }
 
 impl PointState {
@@ -67,6 +71,7 @@ impl PointState {
             temperature_k: 0.0,
             since_solve: Mat3::identity(),
             material,
+            solid_reference: 1.0,
         }
     }
 
@@ -77,8 +82,8 @@ impl PointState {
 
     /// Recompute the stress at the current temperature (after a thermal step), relaxing the
     /// elastic shear memory if the point melted further.
-    pub fn refresh_stress(&mut self, model: &PhaseModel) -> Result<(), String> {
-        let phase = model.at(self.temperature_k);
+    pub fn refresh_stress(&mut self, model: &PhaseModel) -> Result<PhaseState, String> {
+        let phase = self.phase_with_reference(model);
         self.elastic = update_elastic_strain(
             &self.elastic,
             &Mat3::identity(),
@@ -87,11 +92,13 @@ impl PointState {
         );
         self.melt_fraction = phase.melt_fraction;
         self.stress_pa = phase.stress(self.jacobian, &self.elastic, &self.rate);
-        check_finite(&self.stress_pa)
+        check_finite(&self.stress_pa)?;
+        Ok(phase)
     }
 
     /// Advance by the nodal displacement increments `du` (m) seen through this point's row
-    /// (`node`, `value`, `gradient` in 1/m), over a step `dt_s`. Returns dF.
+    /// (`node`, `value`, `gradient` in 1/m), over a step `dt_s`. Returns dF, the phase state
+    /// at the point's temperature and the point's speed |dx| / dt, m/s.
     pub fn advance(
         &mut self,
         node: &[u32],
@@ -100,7 +107,7 @@ impl PointState {
         du: &[[f64; 3]],
         dt_s: f64,
         model: &PhaseModel,
-    ) -> Result<Mat3, String> {
+    ) -> Result<(Mat3, PhaseState, f64), String> {
         let mut f_inc = Mat3::identity();
         let mut dx = [0.0; 3];
         for k in 0..node.len() {
@@ -134,7 +141,7 @@ impl PointState {
             .ok_or_else(|| "singular midpoint deformation".to_string())?;
         self.rate = symmetric(&((f_inc - Mat3::identity()) * mid_inverse)) / dt_s;
         self.since_solve = f_inc * self.since_solve;
-        let phase = model.at(self.temperature_k);
+        let phase = self.phase_with_reference(model);
         self.elastic = update_elastic_strain(
             &self.elastic,
             &f_inc,
@@ -144,7 +151,28 @@ impl PointState {
         self.melt_fraction = phase.melt_fraction;
         self.stress_pa = phase.stress(self.jacobian, &self.elastic, &self.rate);
         check_finite(&self.stress_pa)?;
-        Ok(f_inc)
+        let speed = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt() / dt_s;
+        Ok((f_inc, phase, speed))
+    }
+}
+
+impl PointState {
+    /// The phase state at the point's temperature with the solid's reference volume updated
+    /// for melting since the last update (melting relaxes the solid's volumetric reference to
+    /// the current state by the melted fraction, as `b_e` in shear; a fully liquid point
+    /// holds s = J / J_th), and folded into the returned thermal volume ratio.
+    fn phase_with_reference(&mut self, model: &PhaseModel) -> PhaseState {
+        let mut phase = model.at(self.temperature_k);
+        let (old, new) = (self.melt_fraction, phase.melt_fraction);
+        let current = self.jacobian / phase.thermal_volume_ratio;
+        if new >= 1.0 {
+            self.solid_reference = current;
+        } else if new > old {
+            let w = (new - old) / (1.0 - old);
+            self.solid_reference = self.solid_reference.powf(1.0 - w) * current.powf(w);
+        }
+        phase.thermal_volume_ratio *= self.solid_reference;
+        phase
     }
 }
 

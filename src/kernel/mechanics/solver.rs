@@ -19,12 +19,15 @@
 //! stored energy); internal work W_int (includes viscous dissipation). Mass is constant by
 //! construction (m_p never changes; only v_p = J V_p does).
 
+use super::artificial_viscosity;
 use super::conditions::{constraints, external_forces};
 use super::forces::{internal_forces, lumped_mass};
 use super::phase_model::PhaseModel;
 use super::points::PointState;
 use super::reconnect::Reconnection;
-use super::stable_step::{inertial_density, point_limit, solid_wave_speed};
+use super::stable_step::{
+    inertial_density, limit_in_phase, point_limit, solid_wave_speed, wave_speed,
+};
 use super::tensor::{von_mises, Mat3};
 use super::{MassScaling, MechanicsError, MechanicsSettings};
 use crate::kernel::build::{node_entries, NodeEntries};
@@ -93,6 +96,13 @@ pub struct Mechanics {
     du: Vec<[f64; 3]>,
     stress_volume: Vec<Mat3>,
     f_inverse_transpose: Vec<Mat3>,
+    /// Stable step limit per point from its last update, s.
+    limit_s: Vec<f64>,
+    /// Point temperatures at the start and end of the current ramp, K, and the ramp's
+    /// (start time, duration), s (`ramp_point_temperatures`).
+    temperature_start_k: Vec<f64>,
+    temperature_end_k: Vec<f64>,
+    ramp: Option<(f64, f64)>,
 }
 
 fn material_error(e: MaterialError) -> String {
@@ -194,10 +204,15 @@ impl Mechanics {
             du: vec![[0.0; 3]; n],
             stress_volume: Vec::new(),
             f_inverse_transpose: Vec::new(),
+            limit_s: Vec::new(),
+            temperature_start_k: Vec::new(),
+            temperature_end_k: Vec::new(),
+            ramp: None,
             points,
         };
         mech.update_mass();
         mech.update_internal_forces();
+        mech.update_limits();
         Ok(mech)
     }
 
@@ -209,20 +224,35 @@ impl Mechanics {
         &self.models[material as usize]
     }
 
+    /// Lumped masses m_a = f_a sum_p N_a m_p with the node's inertia factor f_a = the largest
+    /// mass-scaling factor 1 + (s - 1)(1 - alpha_p) of the points it supports. Scaling per
+    /// node rather than per point matters: LME supports overlap by ~2 h, so a node next to the
+    /// melt is pushed by solid points (stiffness K of the solid) while most of its mass may be
+    /// liquid; with per-point scaling its frequency is the unscaled solid's and the CFL step of
+    /// the scaled points is unstable there (seen on AM-Bench case A: the melt boundary blew up).
     fn update_mass(&mut self) {
         let factor = self.mass_factor;
-        let inertial: Vec<f64> = self
-            .points
-            .iter()
-            .map(|p| inertial_density(p, factor) * p.volume_m3)
-            .collect();
+        let mass: Vec<f64> = self.points.iter().map(|p| p.mass_kg).collect();
         lumped_mass(
             self.par(),
             &self.supports,
             &self.entries,
-            &inertial,
+            &mass,
             &mut self.node_mass_kg,
         );
+        if factor != 1.0 {
+            let points = &self.points;
+            let entries = &self.entries;
+            let masses = &mut self.node_mass_kg;
+            masses.par_iter_mut().enumerate().for_each(|(a, m)| {
+                let mut f: f64 = 1.0;
+                for e in entries.offsets[a] as usize..entries.offsets[a + 1] as usize {
+                    let p = &points[entries.point[e] as usize];
+                    f = f.max(1.0 + (factor - 1.0) * (1.0 - p.melt_fraction));
+                }
+                *m *= f;
+            });
+        }
     }
 
     fn update_internal_forces(&mut self) {
@@ -257,8 +287,37 @@ impl Mechanics {
         self.set_point_temperatures(&temps)
     }
 
+    /// Ramp the point temperatures linearly in time from their current values to the
+    /// interpolated `nodal_k` over the next `duration_s` (each substep's points take the
+    /// temperature at the substep's end): the thermal load of a thermal step arrives smoothly
+    /// rather than as an impulse at its start.
+    pub fn ramp_nodal_temperatures(&mut self, nodal_k: &[f64], duration_s: f64) {
+        let supports = &self.supports;
+        self.temperature_end_k = (0..self.points.len())
+            .map(|p| {
+                supports
+                    .row(p)
+                    .map(|k| supports.value[k] * nodal_k[supports.node[k] as usize])
+                    .sum()
+            })
+            .collect();
+        self.temperature_start_k = self.points.iter().map(|p| p.temperature_k).collect();
+        self.ramp = Some((self.time_s, duration_s));
+    }
+
+    /// Weight of the ramp's end temperatures at the end of a substep of `dt_s`.
+    fn temperature_blend(&self, dt_s: f64) -> Option<f64> {
+        let (start, duration) = self.ramp?;
+        Some(if duration > 0.0 {
+            ((self.time_s + dt_s - start) / duration).clamp(0.0, 1.0)
+        } else {
+            1.0
+        })
+    }
+
     /// Freeze new point temperatures (K), as `set_nodal_temperatures`.
     pub fn set_point_temperatures(&mut self, point_k: &[f64]) -> Result<(), MechanicsError> {
+        self.ramp = None;
         let models = &self.models;
         let time_s = self.time_s;
         let failure = self
@@ -280,6 +339,7 @@ impl Mechanics {
             self.update_mass();
         }
         self.update_internal_forces();
+        self.update_limits();
         Ok(())
     }
 
@@ -305,9 +365,10 @@ impl Mechanics {
         (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
     }
 
-    /// The stable step now, s, and the point that sets it.
-    pub fn stable_step(&self) -> (f64, usize) {
+    /// Recompute every point's stable step limit (after temperatures change).
+    fn update_limits(&mut self) {
         let cfl = self.settings.cfl;
+        let kappa = self.settings.artificial_viscosity;
         let factor = self.mass_factor;
         let limits: Vec<f64> = (0..self.points.len())
             .into_par_iter()
@@ -320,11 +381,19 @@ impl Mechanics {
                     self.point_speed(p),
                     factor,
                     cfl,
+                    kappa,
                 )
             })
             .collect();
+        self.limit_s = limits;
+    }
+
+    /// The stable step now, s, and the point that sets it: the smallest of the points'
+    /// limits, each computed from the sound speed and speed of its last update
+    /// (`stable_step`).
+    pub fn stable_step(&self) -> (f64, usize) {
         let mut best = (f64::INFINITY, 0);
-        for (p, &dt) in limits.iter().enumerate() {
+        for (p, &dt) in self.limit_s.iter().enumerate() {
             if dt < best.0 || dt.is_nan() {
                 best = (dt, p);
             }
@@ -377,13 +446,24 @@ impl Mechanics {
         let supports = &self.supports;
         let mut finv = std::mem::take(&mut self.f_inverse_transpose);
         finv.resize(self.points.len(), Mat3::identity());
+        let mut limits = std::mem::take(&mut self.limit_s);
+        let (cfl, factor) = (self.settings.cfl, self.mass_factor);
+        let kappa = self.settings.artificial_viscosity;
+        let blend = self.temperature_blend(dt_s);
+        let temperature_start = &self.temperature_start_k;
+        let temperature_end = &self.temperature_end_k;
+        let reference_spacing = &self.reference_spacing_m;
         let failure = self
             .points
             .par_iter_mut()
-            .zip(finv.par_iter_mut())
+            .zip(finv.par_iter_mut().zip(limits.par_iter_mut()))
             .enumerate()
             .with_min_len(256)
-            .filter_map(|(p, (point, fit))| {
+            .filter_map(|(p, (point, (fit, limit)))| {
+                if let Some(w) = blend {
+                    point.temperature_k =
+                        temperature_start[p] + w * (temperature_end[p] - temperature_start[p]);
+                }
                 let r = supports.row(p);
                 let result = point
                     .advance(
@@ -394,7 +474,27 @@ impl Mechanics {
                         dt_s,
                         &models[point.material as usize],
                     )
-                    .and_then(|f_inc| {
+                    .and_then(|(f_inc, phase, speed)| {
+                        let h = reference_spacing[p] * point.jacobian.cbrt();
+                        if kappa > 0.0 {
+                            let c = wave_speed(point, &phase, factor);
+                            point.stress_pa += artificial_viscosity::stress(
+                                kappa,
+                                inertial_density(point, factor),
+                                c,
+                                h,
+                                &point.rate,
+                            );
+                        }
+                        *limit = limit_in_phase(
+                            point,
+                            &phase,
+                            reference_spacing[p],
+                            speed,
+                            factor,
+                            cfl,
+                            kappa,
+                        );
                         f_inc
                             .try_inverse()
                             .map(|i| i.transpose())
@@ -409,6 +509,7 @@ impl Mechanics {
                 }
             })
             .min_by_key(|(p, _)| *p);
+        self.limit_s = limits;
         if let Some((p, cause)) = failure {
             self.f_inverse_transpose = finv;
             return Err(self.error(p, cause, self.time_s + dt_s));
@@ -510,6 +611,7 @@ impl Mechanics {
         self.entry_point = entry_points(&self.supports);
         self.update_mass();
         self.update_internal_forces();
+        self.update_limits();
         Ok(count)
     }
 
@@ -570,7 +672,8 @@ impl Mechanics {
     pub fn stored_energy(&self) -> f64 {
         sum(self.par(), self.points.len(), |p| {
             let point = &self.points[p];
-            let phase = self.models[point.material as usize].at(point.temperature_k);
+            let mut phase = self.models[point.material as usize].at(point.temperature_k);
+            phase.thermal_volume_ratio *= point.solid_reference;
             point.reference_volume_m3 * phase.stored_energy(point.jacobian, &point.elastic)
         })
     }

@@ -12,10 +12,13 @@
 //! diffusion. Units: s, m, m/s, Pa, kg/m^3.
 //!
 //! Mass scaling (HOTM.md section 3): the inertia of the solid fraction only, by a factor s >= 1
-//! (wave speed / sqrt(s), step * sqrt(s)); never the heat capacity. A legitimate choice for
+//! (wave speed / sqrt(s), step * sqrt(s)); never the heat capacity. The nodal masses carry
+//! the largest factor of the points they support (`solver::Mechanics::update_mass`), so a
+//! point's own inertial density here bounds the masses of the nodes it pushes from below
+//! for solid points and the limit stays safe. A legitimate choice for
 //! quasi-static solid regions; the kinetic to internal energy ratio tells whether it held.
 
-use super::phase_model::PhaseModel;
+use super::phase_model::{PhaseModel, PhaseState};
 use super::points::PointState;
 
 /// The inertial density of a point, kg/m^3, with the solid mass scaling `factor`.
@@ -31,14 +34,42 @@ pub fn point_limit(
     speed_m_per_s: f64,
     mass_factor: f64,
     cfl: f64,
+    artificial_kappa: f64,
 ) -> f64 {
-    let phase = model.at(point.temperature_k);
+    limit_in_phase(
+        point,
+        &model.at(point.temperature_k),
+        reference_spacing_m,
+        speed_m_per_s,
+        mass_factor,
+        cfl,
+        artificial_kappa,
+    )
+}
+
+/// The wave speed sqrt((K_t + 4/3 G) / rho_inertial) of a point in `phase`, m/s.
+pub fn wave_speed(point: &PointState, phase: &PhaseState, mass_factor: f64) -> f64 {
+    let (bulk, shear) = phase.wave_moduli(point.jacobian);
+    ((bulk + 4.0 / 3.0 * shear) / inertial_density(point, mass_factor)).sqrt()
+}
+
+/// `point_limit` with the phase state already evaluated at the point's temperature.
+pub fn limit_in_phase(
+    point: &PointState,
+    phase: &PhaseState,
+    reference_spacing_m: f64,
+    speed_m_per_s: f64,
+    mass_factor: f64,
+    cfl: f64,
+    artificial_kappa: f64,
+) -> f64 {
     let (bulk, shear) = phase.wave_moduli(point.jacobian);
     let rho = inertial_density(point, mass_factor);
     let c = ((bulk + 4.0 / 3.0 * shear) / rho).sqrt();
     let h = reference_spacing_m * point.jacobian.cbrt();
     let mut dt = h / (c + speed_m_per_s);
-    let viscosity = phase.melt_fraction * phase.viscosity_pa_s;
+    let viscosity = phase.melt_fraction * phase.viscosity_pa_s
+        + super::artificial_viscosity::viscosity(artificial_kappa, rho, c, h);
     if viscosity > 0.0 {
         dt = dt.min(h * h * rho / (2.0 * 4.0 / 3.0 * viscosity));
     }
