@@ -122,6 +122,9 @@ pub struct StepView<'a> {
     pub beam_m: Option<[f64; 3]>,
     /// Ledger so far, full-body values (stored energy included).
     pub energy: EnergyLedger,
+    /// The mechanical state when the plan runs mechanics (nodal `displacement_m`; per point
+    /// `point_von_mises`, `point_pressure`, `point_young`), for field outputs.
+    pub mechanics: Option<&'a super::mechanics::Mechanics>,
 }
 
 /// Output hooks: called by the time loop; outputs sample state here. `Send` because the loop
@@ -546,6 +549,7 @@ fn time_loop(
         peak_temperature_k: &peak,
         beam_m: beam_at(&plan.scan, 0.0).map(|b| b.1),
         energy: ledger,
+        mechanics: mechanics.as_ref(),
     });
 
     let steps_start = Instant::now();
@@ -689,6 +693,7 @@ fn time_loop(
             peak_temperature_k: &peak,
             beam_m: beam_at(&plan.scan, t - 1e-9 * previous_dt.unwrap_or(0.0)).map(|b| b.1),
             energy: view_ledger.scaled(symmetry_factor),
+            mechanics: mechanics.as_ref(),
         });
         if let (Some(iso), Some(tr), Some(tm)) = (isotherm, track, measure_time) {
             if in_situ.is_none() && t >= tm - tol_t {

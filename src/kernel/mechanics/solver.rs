@@ -720,8 +720,12 @@ impl Mechanics {
         r
     }
 
-    /// Interpolated nodal displacement at the material points is not needed by outputs; the
-    /// point pressure -tr(sigma)/3, Pa.
+    /// von Mises stress of point p, Pa.
+    pub fn point_von_mises(&self, p: usize) -> f64 {
+        von_mises(&self.points[p].stress_pa)
+    }
+
+    /// Pressure -tr(sigma)/3 of point p, Pa (compression positive).
     pub fn point_pressure(&self, p: usize) -> f64 {
         -self.points[p].stress_pa.trace() / 3.0
     }
