@@ -87,6 +87,9 @@ pub struct RunOptions {
     pub newton: NewtonSettings,
     pub discretization: DiscretizationChoice,
     pub peak: PeakSampling,
+    /// Mechanics numerics (used only when the plan's physics includes mechanics).
+    #[serde(default)]
+    pub mechanics: super::mechanics::coupling::MechanicsRunOptions,
 }
 
 impl Default for RunOptions {
@@ -99,6 +102,7 @@ impl Default for RunOptions {
             newton: NewtonSettings::default(),
             discretization: DiscretizationChoice::default(),
             peak: PeakSampling::default(),
+            mechanics: Default::default(),
         }
     }
 }
@@ -118,6 +122,9 @@ pub struct StepView<'a> {
     pub beam_m: Option<[f64; 3]>,
     /// Ledger so far, full-body values (stored energy included).
     pub energy: EnergyLedger,
+    /// The mechanical state when the plan runs mechanics (nodal `displacement_m`; per point
+    /// `point_von_mises`, `point_pressure`, `point_young`), for field outputs.
+    pub mechanics: Option<&'a super::mechanics::Mechanics>,
 }
 
 /// Output hooks: called by the time loop; outputs sample state here. `Send` because the loop
@@ -180,6 +187,12 @@ pub struct RunResults {
     pub temperature_k: Vec<f64>,
     /// Nodal peak temperatures, K.
     pub peak_field_k: Vec<f64>,
+    /// What the mechanics did (None when the plan leaves mechanics out).
+    #[serde(default)]
+    pub mechanics: Option<super::mechanics::MechanicsReport>,
+    /// Final nodal displacements, m (empty without mechanics).
+    #[serde(default)]
+    pub displacement_m: Vec<[f64; 3]>,
 }
 
 /// A failure of the kernel: what failed, where, when and what to try.
@@ -538,6 +551,18 @@ fn time_loop(
         }
         _ => None,
     };
+    // Mechanics only when the plan asks for it: a thermal-only scene runs exactly as before.
+    let mut mechanics = if plan.physics.has(Operator::Mechanics) {
+        Some(super::mechanics::coupling::start(
+            plan,
+            disc,
+            shapes,
+            &options.mechanics,
+            par,
+        )?)
+    } else {
+        None
+    };
     let setup_s = setup_start.elapsed().as_secs_f64();
 
     observer.on_step(&StepView {
@@ -550,6 +575,7 @@ fn time_loop(
         peak_temperature_k: &peak,
         beam_m: beam_at(&plan.scan, 0.0).map(|b| b.1),
         energy: ledger,
+        mechanics: mechanics.as_ref(),
     });
 
     let steps_start = Instant::now();
@@ -669,6 +695,14 @@ fn time_loop(
                 check_ceiling(plan, disc, &temperature, ceiling, t + dt, counts.steps)?;
             }
             previous_dt = Some(dt);
+            if let Some(mech) = mechanics.as_mut() {
+                super::mechanics::coupling::follow_thermal_step(
+                    mech,
+                    &temperature,
+                    dt,
+                    counts.steps,
+                )?;
+            }
             control.accepted(
                 dt,
                 report.max_change_k,
@@ -693,6 +727,7 @@ fn time_loop(
             peak_temperature_k: &peak,
             beam_m: beam_at(&plan.scan, t - 1e-9 * previous_dt.unwrap_or(0.0)).map(|b| b.1),
             energy: view_ledger.scaled(symmetry_factor),
+            mechanics: mechanics.as_ref(),
         });
         if let (Some(iso), Some(tr), Some(tm)) = (isotherm, track, measure_time) {
             if in_situ.is_none() && t >= tm - tol_t {
@@ -789,6 +824,11 @@ fn time_loop(
         end_time_s: t,
         temperature_k: temperature,
         peak_field_k: peak,
+        displacement_m: mechanics
+            .as_ref()
+            .map(|m| m.displacement_m.clone())
+            .unwrap_or_default(),
+        mechanics: mechanics.as_mut().map(|m| m.finish_report()),
     })
 }
 
