@@ -133,3 +133,45 @@ fn bad_plans_are_errors_not_panics() {
         Err(KernelError::InvalidPlan { .. })
     ));
 }
+
+/// The step controller alone, on a model of AM-Bench case A's steady track: the largest nodal
+/// rate of change alternates between 22.5 and 18.1 K/us from one accepted step to the next
+/// (measured on case A, 15 um, where the node lattice passes the pool front about every two
+/// steps). Aiming at 90 % of the 500 K bound from the last step alone overshot every third
+/// attempt (43 rejections for 106 steps); with the recent rates remembered after a rejection,
+/// at most one attempt in nine may be rejected, and the step stays above 0.85 of the largest
+/// one the bound allows at the high rate.
+#[test]
+fn a_fluctuating_rate_of_change_does_not_keep_overshooting() {
+    use hotm::kernel::stepper::StepController;
+    let mut plan = common::eagar_tsai_plan(40e-6, 0.5);
+    plan.time.max_temperature_change_k = 500.0;
+    plan.time.max_step_s = None;
+    let mut control = StepController::new(&plan);
+    let rates_k_per_s = [22.5e6, 18.1e6];
+    let (mut t, mut accepted, mut rejected) = (0.0, 0usize, 0usize);
+    let mut accepted_dt = vec![];
+    while accepted < 100 {
+        let (mut dt, clipped) = control.propose(&plan, t);
+        loop {
+            let change_k = rates_k_per_s[accepted % 2] * dt;
+            match control.check(change_k, dt) {
+                Ok(()) => {
+                    control.accepted(dt, change_k, 4, clipped);
+                    accepted += 1;
+                    accepted_dt.push(dt);
+                    t += dt;
+                    break;
+                }
+                Err(why) => {
+                    rejected += 1;
+                    dt = control.cut(dt, why);
+                }
+            }
+        }
+    }
+    assert!(rejected <= 100 / 8, "{rejected} rejections for 100 steps");
+    let allowed_s = 500.0 / rates_k_per_s[0];
+    let mean_s = accepted_dt[20..].iter().sum::<f64>() / 80.0;
+    assert!(mean_s > 0.85 * allowed_s, "mean step {mean_s:e} s");
+}

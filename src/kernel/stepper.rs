@@ -3,7 +3,8 @@
 //! temperature change (`plan.time.max_temperature_change_k`, steps above it are rejected and
 //! retried shorter) and from Newton's behaviour (failures are cut in half and retried, slow
 //! convergence shrinks the next step, easy convergence lets it grow at most 2x, and not at all
-//! right after a rejection; the temperature rule aims at 75 % of the bound); steps land
+//! right after a rejection; the temperature rule aims at 90 % of the bound with the largest
+//! recent rate of change for 8 steps after a temperature rejection, see `accepted`); steps land
 //! exactly on segment boundaries and on `plan.time.end_s`. A forced step
 //! (`plan.time.fixed_step_s`) replaces the travel rule (as `docs/language.md` says of `dt`),
 //! not the safeguards: a forced step that Newton cannot solve, that takes a node below 0 K or
@@ -15,6 +16,15 @@
 
 use crate::kernel::flux::gaussian_laser::beam_at;
 use crate::plan::Plan;
+
+/// Accepted steps after a temperature-change rejection during which the next step is aimed
+/// with the largest recent rate of change (measured on AM-Bench A, B, C: 4 and 16 steps gave
+/// more rejections than 8).
+const RATE_MEMORY_STEPS: usize = 8;
+
+/// An earlier rate more than this factor above the current one is taken as a falling trend and
+/// not remembered.
+const FALLING_RATE_RATIO: f64 = 1.3;
 
 /// The step-size controller.
 #[derive(Clone, Debug)]
@@ -32,6 +42,12 @@ pub struct StepController {
     last_dt_s: Option<f64>,
     /// A step was rejected since the last acceptance: the next one may not grow.
     rejected_since_accept: bool,
+    /// Largest nodal rate of temperature change of the last accepted step, K/s.
+    last_rate_k_per_s: Option<f64>,
+    /// Largest rate among the attempts rejected since the last acceptance, K/s.
+    rejected_rate_k_per_s: Option<f64>,
+    /// Accepted steps since the last temperature-change rejection.
+    accepted_since_overshoot: usize,
 }
 
 /// Why a proposed step was refused.
@@ -68,6 +84,9 @@ impl StepController {
             growth: 1.0,
             last_dt_s: None,
             rejected_since_accept: false,
+            last_rate_k_per_s: None,
+            rejected_rate_k_per_s: None,
+            accepted_since_overshoot: usize::MAX,
         }
     }
 
@@ -139,6 +158,12 @@ impl StepController {
     /// Step to retry with after a rejection of `dt_s`.
     pub fn cut(&mut self, dt_s: f64, why: Rejection) -> f64 {
         self.rejected_since_accept = true;
+        if let Rejection::TemperatureChange { change_k } = why {
+            let rate = change_k / dt_s;
+            self.accepted_since_overshoot = 0;
+            self.rejected_rate_k_per_s =
+                Some(self.rejected_rate_k_per_s.map_or(rate, |r| r.max(rate)));
+        }
         match why {
             Rejection::NewtonFailed | Rejection::NegativeTemperature => 0.5 * dt_s,
             Rejection::TemperatureChange { change_k } => {
@@ -156,8 +181,32 @@ impl StepController {
         newton_iterations: usize,
         clipped_to_event: bool,
     ) {
-        let by_temperature = if change_k > 0.0 {
-            0.9 * self.max_change_k / change_k
+        // The largest nodal change is not smooth from step to step: under a moving beam it
+        // depends on where the nodes sit relative to the pool front, and on AM-Bench case A the
+        // rate (K/s) swings by 24 % between consecutive 18.6 us steps (about one finest spacing
+        // of travel per two steps). Aiming at 90 % of the bound from the last step alone then
+        // overshoots every third attempt (case A: 43 rejections for 106 steps). So for a few
+        // steps after a temperature rejection the target uses the larger of this step's rate,
+        // the previous step's and the rejected attempts', unless the rate is clearly falling
+        // (cooling after the beam leaves, where it drops 1.4-1.6x a step and the memory would
+        // only hold steps short).
+        let rate = change_k / dt_s;
+        let mut estimate = rate;
+        if self.accepted_since_overshoot < RATE_MEMORY_STEPS {
+            for earlier in [self.last_rate_k_per_s, self.rejected_rate_k_per_s]
+                .into_iter()
+                .flatten()
+            {
+                if earlier <= FALLING_RATE_RATIO * rate {
+                    estimate = estimate.max(earlier);
+                }
+            }
+        }
+        self.last_rate_k_per_s = Some(rate);
+        self.accepted_since_overshoot = self.accepted_since_overshoot.saturating_add(1);
+        self.rejected_rate_k_per_s = None;
+        let by_temperature = if estimate > 0.0 {
+            0.9 * self.max_change_k / (estimate * dt_s)
         } else {
             2.0
         };
