@@ -11,7 +11,7 @@ fn run_case(h_m: f64, travel_radii: f64, theta: f64, peak: PeakSampling) -> (Run
     let options = RunOptions {
         theta,
         peak,
-        ..Default::default()
+        ..common::fixture_options()
     };
     let start = std::time::Instant::now();
     let r = run(&plan, &options, &mut NoObserver).expect("run succeeds");

@@ -44,7 +44,7 @@ fn run_case(h_m: f64, travel_radii: f64, theta: f64) -> Row {
         travel_radii,
         RunOptions {
             theta,
-            ..Default::default()
+            ..common::fixture_options()
         },
     )
 }
@@ -67,7 +67,7 @@ fn run_plan(plan: hotm::plan::Plan, options: RunOptions) -> Row {
         .unwrap();
     let options = RunOptions {
         theta,
-        ..Default::default()
+        ..common::fixture_options()
     };
     let start = std::time::Instant::now();
     let results = run(&plan, &options, &mut NoObserver).expect("run succeeds");
@@ -111,7 +111,7 @@ fn run_plan(plan: hotm::plan::Plan, options: RunOptions) -> Row {
 #[test]
 fn eagar_tsai_pool_within_three_percent_at_modest_resolution() {
     // Default options (Crank-Nicolson), h = 20 um in the band, 0.5 spot radii per step.
-    let row = run_case_with(20e-6, 0.5, RunOptions::default());
+    let row = run_case_with(20e-6, 0.5, common::fixture_options());
     for (name, e) in ["length", "width", "depth"].iter().zip(row.errors) {
         assert!(e.abs() < 0.03, "{name} error {:.2} %", e * 100.0);
     }
@@ -129,7 +129,7 @@ fn cooling_rate_matches_eagar_tsai() {
         .unwrap()
         .cooling_rate(1563.0, 1273.0)
         .unwrap();
-    let r = run(&plan, &RunOptions::default(), &mut NoObserver).unwrap();
+    let r = run(&plan, &common::fixture_options(), &mut NoObserver).unwrap();
     let rate = r.cooling_rate_k_per_s.expect("cooling rate measured");
     let rel = rate / reference - 1.0;
     eprintln!(
@@ -160,7 +160,7 @@ fn eagar_tsai_other_inputs_within_three_percent() {
             phase.conductivity_w_per_m_k = hotm::plan::Table::constant(k);
             phase.heat_capacity_j_per_kg_k = hotm::plan::Table::constant(cp);
         }
-        let row = run_plan(plan, RunOptions::default());
+        let row = run_plan(plan, common::fixture_options());
         for (name, e) in ["length", "width", "depth"].iter().zip(row.errors) {
             assert!(
                 e.abs() < 0.03,
@@ -186,7 +186,7 @@ fn eagar_tsai_single_case_from_env() {
             .collect();
         let mut options = RunOptions {
             theta: v[2],
-            ..Default::default()
+            ..common::fixture_options()
         };
         if v.len() > 3 {
             options.parallelism = if v[3] == 0.0 {

@@ -21,7 +21,7 @@ fn ledger_balances_with_every_flux() {
         let options = RunOptions {
             theta,
             parallelism,
-            ..Default::default()
+            ..common::fixture_options()
         };
         let start = std::time::Instant::now();
         let r = run(&plan, &options, &mut NoObserver).unwrap();
@@ -71,7 +71,7 @@ fn ledger_balances_with_every_flux() {
 #[test]
 fn symmetric_half_domain_reports_full_body_energy() {
     let plan = common::eagar_tsai_plan(40e-6, 0.5);
-    let r = run(&plan, &RunOptions::default(), &mut NoObserver).unwrap();
+    let r = run(&plan, &common::fixture_options(), &mut NoObserver).unwrap();
     // The beam stays 0.4 mm from the x ends (erf(s 0.4 mm) = 1 - 1e-30) and on y = 0: the half
     // domain takes half of A P t; reported doubled.
     let nominal = 0.2 * 137.9 * 1.5e-3 / 0.4;
@@ -92,12 +92,12 @@ fn operators_left_out_of_the_plan_do_not_run() {
         hotm::plan::Operator::Conduction,
         hotm::plan::Operator::Laser,
     ];
-    let r = run(&plan, &RunOptions::default(), &mut NoObserver).unwrap();
+    let r = run(&plan, &common::fixture_options(), &mut NoObserver).unwrap();
     assert_eq!(r.energy.convected_j, 0.0);
     assert_eq!(r.energy.radiated_j, 0.0);
     assert!(r.balance_error.abs() < 1e-6);
     plan.physics.on = vec![hotm::plan::Operator::Conduction];
-    let r = run(&plan, &RunOptions::default(), &mut NoObserver).unwrap();
+    let r = run(&plan, &common::fixture_options(), &mut NoObserver).unwrap();
     assert_eq!(r.energy.absorbed_j, 0.0);
     assert!(r.peak_temperature_k <= 293.0 + 1e-9);
 }

@@ -18,7 +18,7 @@ fn run_with(
         parallelism,
         conduction,
         threads,
-        ..Default::default()
+        ..common::fixture_options()
     };
     options.newton.conductivity = ConductivityUpdate::Predicted;
     run(plan, &options, &mut NoObserver).unwrap()
@@ -77,7 +77,7 @@ fn conduction_mode_cost_table() {
             conduction: mode,
             parallelism: par,
             threads: Some(threads),
-            ..Default::default()
+            ..common::fixture_options()
         };
         let start = std::time::Instant::now();
         let r = run_on(&plan, &disc, &grid, &options, &mut NoObserver).unwrap();

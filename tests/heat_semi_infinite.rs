@@ -17,7 +17,7 @@ fn column_error(h_m: f64, step_s: f64, theta: f64) -> (f64, f64) {
     let (disc, grid) = grid_fixture::build(&spec);
     let options = RunOptions {
         theta,
-        ..Default::default()
+        ..common::fixture_options()
     };
     let results = run_on(&plan, &disc, &grid, &options, &mut NoObserver).unwrap();
     let (k, a) = (20.0, 20.0 / (8440.0 * 600.0));

@@ -35,7 +35,7 @@ fn front_error(h_m: f64, step_s: f64, theta: f64) -> (f64, f64, f64) {
     let (disc, grid) = grid_fixture::build(&spec);
     let options = RunOptions {
         theta,
-        ..Default::default()
+        ..common::fixture_options()
     };
     let r = run_on(&plan, &disc, &grid, &options, &mut NoObserver).unwrap();
     // Front: where the nodal temperature crosses T_m along the column (x = y = 0 nodes).

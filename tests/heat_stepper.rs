@@ -35,7 +35,7 @@ fn steps_follow_the_travel_rule_and_land_on_the_end() {
         max_jump: 0.0,
         last: vec![],
     };
-    let r = run(&plan, &RunOptions::default(), &mut rec).unwrap();
+    let r = run(&plan, &common::fixture_options(), &mut rec).unwrap();
     let travel_dt = 0.5 * 85e-6 / 0.4;
     assert!(rec.dts.iter().all(|&dt| dt <= travel_dt * (1.0 + 1e-9)));
     assert_eq!(r.counts.steps, rec.dts.len());
@@ -56,7 +56,7 @@ fn forced_step_is_used_as_given() {
         max_jump: 0.0,
         last: vec![],
     };
-    let r = run(&plan, &RunOptions::default(), &mut rec).unwrap();
+    let r = run(&plan, &common::fixture_options(), &mut rec).unwrap();
     assert_eq!(r.counts.steps, 15);
     assert!(rec.dts.iter().all(|&dt| (dt - 0.25e-3).abs() < 1e-15));
     assert!(r.balance_error.abs() < 1e-6);
@@ -71,7 +71,7 @@ fn large_temperature_changes_are_rejected_and_retried() {
         max_jump: 0.0,
         last: vec![],
     };
-    let r = run(&plan, &RunOptions::default(), &mut rec).unwrap();
+    let r = run(&plan, &common::fixture_options(), &mut rec).unwrap();
     assert!(r.counts.rejected_steps > 0);
     assert!(
         rec.max_jump <= 150.0 + 1e-9,
@@ -86,7 +86,7 @@ fn impossible_bounds_end_with_a_diagnostic() {
     let mut plan = common::eagar_tsai_plan(40e-6, 0.5);
     plan.time.max_temperature_change_k = 1e-3;
     plan.time.min_step_s = 1e-6;
-    match run(&plan, &RunOptions::default(), &mut NoObserver) {
+    match run(&plan, &common::fixture_options(), &mut NoObserver) {
         Err(e @ KernelError::Numerical { .. }) => {
             let KernelError::Numerical {
                 position_m, step, ..
@@ -108,25 +108,25 @@ fn bad_plans_are_errors_not_panics() {
     let mut plan = common::eagar_tsai_plan(40e-6, 0.5);
     plan.laser.radius_m = f64::NAN;
     assert!(matches!(
-        run(&plan, &RunOptions::default(), &mut NoObserver),
+        run(&plan, &common::fixture_options(), &mut NoObserver),
         Err(KernelError::InvalidPlan { .. })
     ));
     let mut plan = common::eagar_tsai_plan(40e-6, 0.5);
     plan.materials[0].solid.conductivity_w_per_m_k.values[0] = -1.0;
     assert!(matches!(
-        run(&plan, &RunOptions::default(), &mut NoObserver),
+        run(&plan, &common::fixture_options(), &mut NoObserver),
         Err(KernelError::Material(_))
     ));
     let mut plan = common::eagar_tsai_plan(40e-6, 0.5);
     plan.time.fixed_step_s = Some(1e-15);
     assert!(matches!(
-        run(&plan, &RunOptions::default(), &mut NoObserver),
+        run(&plan, &common::fixture_options(), &mut NoObserver),
         Err(KernelError::InvalidPlan { .. })
     ));
     let plan = common::eagar_tsai_plan(40e-6, 0.5);
     let options = RunOptions {
         theta: 0.2,
-        ..Default::default()
+        ..common::fixture_options()
     };
     assert!(matches!(
         run(&plan, &options, &mut NoObserver),

@@ -46,9 +46,9 @@ pub enum PeakSampling {
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum DiscretizationChoice {
     /// The Q1 tensor-grid verification fixture (`grid_fixture`), graded from the plan's
-    /// resolution: `finest_m` in the band, growth `growth` up to `coarsest_m`.
-    /// FIXME: the HOTM octree/LME builder (`kernel::points`, branch kernel-geom) becomes the
-    /// default variant when it lands.
+    /// resolution: `finest_m` in the band, growth `growth` up to `coarsest_m`. Not the HOTM
+    /// discretization: the heat tests ask for it explicitly to verify the solver
+    /// independently of LME (`tests/common::fixture_options`).
     GridFixture {
         growth: f64,
         volume_gauss: usize,
@@ -59,13 +59,10 @@ pub enum DiscretizationChoice {
     Lme,
 }
 
+/// The default is the HOTM discretization, the one `hotm run` uses.
 impl Default for DiscretizationChoice {
     fn default() -> Self {
-        DiscretizationChoice::GridFixture {
-            growth: 1.3,
-            volume_gauss: 2,
-            surface_gauss: 2,
-        }
+        DiscretizationChoice::Lme
     }
 }
 

@@ -343,3 +343,17 @@ pub fn all_thermal_operators() -> Vec<Operator> {
         Operator::LatentHeat,
     ]
 }
+
+/// Run options on the Q1 tensor-grid fixture (`kernel::grid_fixture`, growth 1.3, 2x2x2 volume
+/// and 2x2 face Gauss points): the heat tests verify the solver on it, independently of LME.
+/// `RunOptions::default()` is the HOTM octree/LME discretization, the one `hotm run` uses.
+pub fn fixture_options() -> hotm::kernel::run::RunOptions {
+    hotm::kernel::run::RunOptions {
+        discretization: hotm::kernel::run::DiscretizationChoice::GridFixture {
+            growth: 1.3,
+            volume_gauss: 2,
+            surface_gauss: 2,
+        },
+        ..hotm::kernel::run::RunOptions::default()
+    }
+}
