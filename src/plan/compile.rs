@@ -18,7 +18,8 @@ mod estimate;
 pub mod memory;
 
 pub use estimate::{
-    estimate, BYTES_PER_MATERIAL_POINT, BYTES_PER_NODE, DEFAULT_POINTS_PER_CELL_EDGE,
+    estimate, matrix_entries_per_node, BYTES_PER_MATERIAL_POINT, BYTES_PER_MATRIX_ENTRY,
+    BYTES_PER_NODE, DEFAULT_POINTS_PER_CELL_EDGE, FIXED_BYTES, KERNEL_DEFAULT_GAMMA,
 };
 
 use super::physics::{decide, SceneFacts};

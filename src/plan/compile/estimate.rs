@@ -12,15 +12,38 @@
 //! nodes = cells plus the face layers (S / (2 h^2) for a face of area S at spacing h).
 //! Measured against the kernel's octree (`tests/estimate_vs_octree.rs`) on the AM-Bench,
 //! Eagar-Tsai and example recipes: 0.88-0.95 of its nodes, 0.98-1.06 of its material points.
-//! Memory: 1.5 kB per material point and 0.5 kB per node (shape functions, neighbour lists,
-//! state).
+//! Memory: a fixed 12 MB (the program), 512 B per material point, and per node 512 B plus
+//! 72 B per conduction entry of its row. Entries per row follow the LME support radius
+//! R = h sqrt(ln(1e4) / gamma) (the kernel's tolerance 1e-4, floor R = h): 30 (R / h)^4, which
+//! matches the kernel's rows to 10 % (measured 784 at gamma 1.8, 264 at 3, 91 at 5, 42 at 8,
+//! 27.6 at 10 and above). The 72 B per entry covers the matrix and the larger point supports
+//! that come with it. Estimate (`hotm plan --json`) against peak RSS (`/usr/bin/time -v hotm
+//! run --threads 1`): AM-Bench case A 97/78 MB at gamma 10 and 164/115 MB at gamma 5,
+//! Eagar-Tsai 93/79 MB (gamma 10) and 157/137 MB (gamma 5), at 10 um 173/159 MB, at 28 um
+//! with gamma 1.8 and 3 244/161 and 106/76 MB, the meander example (gamma 1.8) 1.85/1.83 GB:
+//! 1.0-1.5x. The former 1.5 kB per point and 0.5 kB per node, independent of gamma, were 2x
+//! over at gamma 10 and 5x under at gamma 1.8 (meander: 364 MB estimated, 1.83 GB used).
 
 use crate::plan::{Domain, Estimate, Resolution, Segment};
 
 /// Bytes per material point assumed for the memory estimate.
-pub const BYTES_PER_MATERIAL_POINT: u64 = 1536;
-/// Bytes per node assumed for the memory estimate.
+pub const BYTES_PER_MATERIAL_POINT: u64 = 512;
+/// Bytes per node assumed for the memory estimate, besides its conduction entries.
 pub const BYTES_PER_NODE: u64 = 512;
+/// Bytes per conduction-matrix entry (with the point supports that grow with it).
+pub const BYTES_PER_MATRIX_ENTRY: u64 = 72;
+/// Memory of the program itself (binary, thread stacks, buffers), bytes.
+pub const FIXED_BYTES: u64 = 12_000_000;
+/// LME gamma of the kernel when the plan leaves it (`kernel::lme::DEFAULT_GAMMA`; the plan may
+/// not depend on the kernel, so the value is repeated here and checked by a test there).
+pub const KERNEL_DEFAULT_GAMMA: f64 = 1.8;
+
+/// Conduction entries per node row for LME gamma `gamma`: 30 (R / h)^4 with the support radius
+/// R = h sqrt(ln(1e4) / gamma), at least h (see the module doc for the measurements).
+pub fn matrix_entries_per_node(gamma: f64) -> f64 {
+    let radius_over_h = (1e4f64.ln() / gamma.max(1e-3)).sqrt().max(1.0);
+    30.0 * radius_over_h.powi(4)
+}
 /// Material points per cell edge assumed when the plan leaves it to the kernel.
 pub const DEFAULT_POINTS_PER_CELL_EDGE: u32 = 2;
 
@@ -102,7 +125,12 @@ pub fn estimate(domain: &Domain, resolution: &Resolution, segments: &[Segment]) 
     );
     let nodes = (cells + face_nodes).round();
     let material_points = (cells * per_edge.powi(3)).round();
-    let memory = material_points * BYTES_PER_MATERIAL_POINT as f64 + nodes * BYTES_PER_NODE as f64;
+    let gamma = resolution.lme_gamma.unwrap_or(KERNEL_DEFAULT_GAMMA);
+    let bytes_per_node =
+        BYTES_PER_NODE as f64 + BYTES_PER_MATRIX_ENTRY as f64 * matrix_entries_per_node(gamma);
+    let memory = FIXED_BYTES as f64
+        + material_points * BYTES_PER_MATERIAL_POINT as f64
+        + nodes * bytes_per_node;
     Estimate {
         nodes: nodes as u64,
         material_points: material_points as u64,
@@ -313,9 +341,33 @@ mod tests {
             refined.nodes > refined.material_points,
             "one point per cell here, and face nodes on top"
         );
-        assert_eq!(
-            refined.memory_bytes,
-            refined.nodes * BYTES_PER_NODE + refined.material_points * BYTES_PER_MATERIAL_POINT
-        );
+        // gamma None: the kernel's 1.8, R = 2.26 h, about 786 entries a row.
+        let entries = matrix_entries_per_node(KERNEL_DEFAULT_GAMMA);
+        assert!((entries - 786.0).abs() < 2.0, "{entries} entries a row");
+        let per_node = BYTES_PER_NODE as f64 + BYTES_PER_MATRIX_ENTRY as f64 * entries;
+        let expected_bytes = FIXED_BYTES as f64
+            + refined.nodes as f64 * per_node
+            + (refined.material_points * BYTES_PER_MATERIAL_POINT) as f64;
+        let relative = refined.memory_bytes as f64 / expected_bytes - 1.0;
+        assert!(relative.abs() < 1e-3, "memory off by {relative}");
+    }
+
+    #[test]
+    fn entries_per_row_follow_the_measured_supports() {
+        // Measured rows of the kernel's conduction matrix (hotm run --json, matrix_entries /
+        // nodes; docs/verification.md): gamma 1.8: 784, 3: 264, 5: 91, 8: 42, 10: 27.6.
+        for (gamma, measured) in [
+            (1.8, 784.0),
+            (3.0, 264.0),
+            (5.0, 91.0),
+            (8.0, 42.0),
+            (10.0, 27.6),
+        ] {
+            let model = matrix_entries_per_node(gamma);
+            assert!(
+                model > 0.9 * measured && model < 1.2 * measured,
+                "gamma {gamma}: model {model}, measured {measured}"
+            );
+        }
     }
 }
