@@ -4,6 +4,11 @@
 //! real runs of `kernel::run` on the Eagar-Tsai scene of `tests/common`; and the same causes
 //! when the step cannot be cut below `min_step_s`, which must end in a numerical error with
 //! what, where, when and what to try (no panic, no NaN).
+//!
+//! The runs use the Q1 grid fixture (`common::fixture_options`): the stepper's retry logic is
+//! the same for every discretization, and these cases were tuned on the fixture (on the LME
+//! discretization at the kernel's default gamma the 1 ms Crank-Nicolson step does not swing
+//! below 0 K and 4 Newton iterations suffice, so the paths would not be reached).
 
 mod common;
 use hotm::kernel::heat::newton::NewtonSettings;
@@ -84,7 +89,7 @@ fn backward_euler(max_iterations: usize) -> RunOptions {
             max_iterations,
             ..Default::default()
         },
-        ..Default::default()
+        ..common::fixture_options()
     }
 }
 
@@ -135,7 +140,7 @@ fn a_step_that_goes_below_zero_kelvin_is_cut_and_retried() {
     // nodes below 0 K.
     let mut plan = common::eagar_tsai_plan(40e-6, 0.5);
     plan.time.fixed_step_s = Some(1e-3);
-    let (cut, steps) = run_recording(&plan, &RunOptions::default());
+    let (cut, steps) = run_recording(&plan, &common::fixture_options());
     let c = &cut.counts;
     assert!(
         c.rejected_negative_temperature > 0,
@@ -161,7 +166,7 @@ fn a_step_that_goes_below_zero_kelvin_is_cut_and_retried() {
     assert!(cut.balance_error.abs() <= 1e-4, "{}", cut.balance_error);
 
     let reference_plan = common::eagar_tsai_plan(40e-6, 0.5);
-    let (reference, _) = run_recording(&reference_plan, &RunOptions::default());
+    let (reference, _) = run_recording(&reference_plan, &common::fixture_options());
     assert_eq!(reference.counts.rejected_steps, 0);
     assert_close(
         "negative-temperature retries vs small steps",
@@ -221,7 +226,7 @@ fn a_node_below_zero_kelvin_at_the_minimum_step_is_a_diagnostic() {
     plan.time.fixed_step_s = Some(1e-3);
     plan.time.min_step_s = 0.6e-3;
     let (what, time_s, step, help) =
-        numerical_error(run(&plan, &RunOptions::default(), &mut Steps::default()));
+        numerical_error(run(&plan, &common::fixture_options(), &mut Steps::default()));
     assert!(what.contains("below 0 K"), "{what}");
     assert!(time_s > 0.0 && step > 0, "at t = {time_s} s, step {step}");
     assert!(help.contains("minimum step"), "{help}");
