@@ -275,7 +275,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--full", action="store_true", help="the peers' whole final list")
     ap.add_argument("--setup-only", action="store_true", help="make the venv, then stop")
-    ap.add_argument("--hotm-args", default="--levels 4 --finer 1 --repeat 3",
+    ap.add_argument("--hotm-args", default="--levels 4 --finer 1 --ratio 2 --repeat 3",
                     help="extra arguments of hotm study convergence")
     args = ap.parse_args()
     venv = os.path.expanduser(os.environ.get("HOTM_PEERS_VENV", "~/.cache/hotm-peers-venv"))
