@@ -2,6 +2,8 @@
 //! parser written here (sharing no code with the writer), and, where Python's `meshio` (or
 //! `vtk`) is installed, the real readers ParaView users rely on.
 
+mod mech_common;
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -863,4 +865,213 @@ fn killed_run_leaves_a_valid_series() {
         }
     }
     std::fs::remove_dir_all(&folder).unwrap();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Mechanical fields from `hotm run`.
+
+/// A 0.6 x 0.3 x 0.3 mm elastic plate (E 200 GPa, nu 0.3, a 1.5e-5/K, never melts), fixed
+/// bottom, heated by a 60 W Gaussian beam for `end_s`, with field snapshots of `vars`.
+fn heated_plate_with_fields(end_s: f64, vars: Vec<hotm::plan::FieldVar>) -> hotm::plan::Plan {
+    use hotm::plan::MechanicalFace::{Fixed, Free};
+    use hotm::plan::*;
+    let mut plan = mech_common::box_plan(
+        [0.0, 0.0, -0.3e-3],
+        [0.6e-3, 0.3e-3, 0.0],
+        50e-6,
+        mech_common::elastic_material(200e9, 0.3, 1.5e-5, 8000.0),
+        mech_common::faces([Free, Free, Free, Free, Fixed, Free]),
+    );
+    plan.laser = Laser {
+        power_w: 60.0,
+        radius_m: 100e-6,
+        absorptivity: 0.3,
+        profile: Profile::Gaussian,
+    };
+    plan.scan = Scan {
+        segments: vec![Segment {
+            from: [0.2e-3, 0.15e-3, 0.0],
+            to: [0.4e-3, 0.15e-3, 0.0],
+            start_s: 0.0,
+            end_s,
+            power_w: 60.0,
+            laser_on: true,
+        }],
+        end_s,
+        laser_on_length_m: 0.2e-3,
+        region_outlines_m: vec![],
+    };
+    plan.time.end_s = end_s;
+    plan.physics.on = vec![Operator::Conduction, Operator::Laser, Operator::Mechanics];
+    plan.outputs.fields = Some(FieldsOutput {
+        every_s: end_s,
+        vars,
+    });
+    plan
+}
+
+/// `hotm run plan.json --out DIR --json`: the summary.
+fn run_plan_cli(plan: &hotm::plan::Plan, folder: &Path) -> serde_json::Value {
+    let plan_path = folder.join("input-plan.json");
+    std::fs::write(&plan_path, serde_json::to_string(plan).unwrap()).unwrap();
+    let out = folder.join("out");
+    let output = Command::new(env!("CARGO_BIN_EXE_hotm"))
+        .arg("run")
+        .arg(&plan_path)
+        .arg("--out")
+        .arg(&out)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "hotm run failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).expect("summary JSON on stdout")
+}
+
+fn point_data_names(read: &ReadVtu) -> Vec<String> {
+    let mut names: Vec<String> = read
+        .arrays
+        .iter()
+        .filter(|a| a.section == "PointData")
+        .map(|a| a.name().to_string())
+        .collect();
+    names.sort();
+    names
+}
+
+/// The last snapshot of a heated elastic plate: the nodes file holds the nodal displacement
+/// and the material-point file the von Mises stress, pressure and Young's modulus, with one
+/// value per node / point. References: the run summary's own extremes (max top-face u_z =
+/// `mechanics.max_surface_rise_m`, max von Mises = `mechanics.max_von_mises_pa`, same final
+/// state, so equal to the bit), E = 200 GPa of the (never molten) test material, and the size
+/// of free thermal expansion (u_z <= a dT_max H, H the plate depth).
+#[test]
+fn mechanical_fields_are_written_on_nodes_and_points() {
+    use hotm::plan::FieldVar::*;
+    let folder = scratch_folder("vtu-mechanics");
+    let plan = heated_plate_with_fields(
+        0.1e-3,
+        vec![Temperature, Displacement, Stress, Pressure, Young],
+    );
+    let summary = run_plan_cli(&plan, &folder);
+    let out = folder.join("out");
+    let series = read_pvd(&out.join("fields.pvd"));
+    // Snapshots at t = 0 and the end, each with its points (part 0) and nodes (part 1).
+    let parts: Vec<u32> = series.iter().map(|e| e.1).collect();
+    assert_eq!(parts, vec![0, 1, 0, 1], "{series:?}");
+    let last_points = read_vtu(&std::fs::read(out.join(&series[2].2)).unwrap());
+    let last_nodes = read_vtu(&std::fs::read(out.join(&series[3].2)).unwrap());
+    assert_eq!(
+        point_data_names(&last_points),
+        [
+            "pressure_Pa",
+            "temperature_K",
+            "von_mises_stress_Pa",
+            "young_modulus_Pa"
+        ]
+    );
+    assert_eq!(
+        point_data_names(&last_nodes),
+        ["displacement_m", "temperature_K"]
+    );
+
+    let n_points: usize = last_points.piece_attributes["NumberOfPoints"]
+        .parse()
+        .unwrap();
+    let n_nodes: usize = last_nodes.piece_attributes["NumberOfPoints"]
+        .parse()
+        .unwrap();
+    assert_eq!(
+        n_points as u64,
+        summary["counts"]["material_points"].as_u64().unwrap()
+    );
+    assert_eq!(n_nodes as u64, summary["counts"]["nodes"].as_u64().unwrap());
+
+    let node_xyz = last_nodes.array("Points", "").f64s();
+    let u = last_nodes.array("PointData", "displacement_m").f64s();
+    let node_t = last_nodes.array("PointData", "temperature_K").f64s();
+    assert_eq!(u.len(), 3 * n_nodes);
+    assert!(u.iter().all(|v| v.is_finite()));
+    let mech = &summary["mechanics"];
+    let top_rise = (0..n_nodes)
+        .filter(|a| node_xyz[3 * a + 2] == 0.0)
+        .map(|a| u[3 * a + 2])
+        .fold(0.0, f64::max);
+    assert_eq!(top_rise, mech["max_surface_rise_m"].as_f64().unwrap());
+    let dt_max = node_t.iter().fold(0.0f64, |m, t| m.max(t - 300.0));
+    let bound = 1.5e-5 * dt_max * 0.3e-3;
+    println!("top rise {top_rise:.4e} m, a dT_max H = {bound:.4e} m (dT_max {dt_max:.1} K)");
+    assert!(
+        top_rise > 0.0 && top_rise < bound,
+        "rise {top_rise} bound {bound}"
+    );
+    // The fixed bottom does not move.
+    for a in (0..n_nodes).filter(|a| node_xyz[3 * a + 2] == -0.3e-3) {
+        assert_eq!([u[3 * a], u[3 * a + 1], u[3 * a + 2]], [0.0; 3]);
+    }
+
+    let von_mises = last_points.array("PointData", "von_mises_stress_Pa").f64s();
+    let pressure = last_points.array("PointData", "pressure_Pa").f64s();
+    let young = last_points.array("PointData", "young_modulus_Pa").f64s();
+    let point_t = last_points.array("PointData", "temperature_K").f64s();
+    for a in [&von_mises, &pressure, &young] {
+        assert_eq!(a.len(), n_points);
+        assert!(a.iter().all(|v| v.is_finite()));
+    }
+    let vm_max = von_mises.iter().fold(0.0, |m: f64, v| m.max(*v));
+    assert_eq!(vm_max, mech["max_von_mises_pa"].as_f64().unwrap());
+    assert!(von_mises.iter().all(|v| *v >= 0.0));
+    for e in &young {
+        assert!((e - 200e9).abs() < 1e-9 * 200e9, "E {e}");
+    }
+    // The hottest point is held by cold material around it: it is in compression (p > 0),
+    // at most the fully constrained thermal stress E a dT / (1 - 2 nu).
+    let hottest = (0..n_points)
+        .max_by(|a, b| point_t[*a].total_cmp(&point_t[*b]))
+        .unwrap();
+    let p_limit = 200e9 * 1.5e-5 * (point_t[hottest] - 300.0) / (1.0 - 2.0 * 0.3);
+    println!(
+        "hottest point {:.1} K: p {:.4e} Pa (limit {p_limit:.4e}), von Mises max {vm_max:.4e} Pa",
+        point_t[hottest], pressure[hottest]
+    );
+    assert!(pressure[hottest] > 0.0 && pressure[hottest] < p_limit);
+}
+
+/// `vars` is honoured: temperature always, then only what is asked (no nodes file without
+/// displacement), and a mechanical var without mechanics is refused before the run.
+#[test]
+fn field_vars_are_honoured_and_mechanical_vars_need_mechanics() {
+    use hotm::plan::FieldVar::*;
+    let folder = scratch_folder("vtu-vars");
+    let plan = heated_plate_with_fields(2e-6, vec![Phase]);
+    run_plan_cli(&plan, &folder);
+    let out = folder.join("out");
+    let series = read_pvd(&out.join("fields.pvd"));
+    assert!(series.iter().all(|e| e.1 == 0), "{series:?}");
+    let last = read_vtu(&std::fs::read(out.join(&series.last().unwrap().2)).unwrap());
+    assert_eq!(point_data_names(&last), ["phase", "temperature_K"]);
+
+    let mut thermal = heated_plate_with_fields(2e-6, vec![Temperature, Stress]);
+    thermal
+        .physics
+        .on
+        .retain(|o| *o != hotm::plan::Operator::Mechanics);
+    let plan_path = folder.join("thermal-plan.json");
+    std::fs::write(&plan_path, serde_json::to_string(&thermal).unwrap()).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_hotm"))
+        .arg("run")
+        .arg(&plan_path)
+        .arg("--out")
+        .arg(folder.join("thermal-out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("asks for stress but the plan's physics leaves mechanics out"),
+        "{stderr}"
+    );
 }

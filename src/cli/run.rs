@@ -22,9 +22,9 @@ use hotm::output::solidification::{
     ObservedStep, SolidificationRecorder, SolidificationThresholds,
 };
 use hotm::output::summary::Summary;
-use hotm::output::vtu::VtuPiece;
+use hotm::output::vtu::{names, phase_id, VtuPiece};
 use hotm::plan::compile::memory;
-use hotm::plan::Plan;
+use hotm::plan::{FieldVar, Operator, Plan};
 use hotm::{FsWorld, Override};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -316,6 +316,8 @@ struct FieldWriter {
     liquidus_k: f64,
     point_temperature: Vec<f64>,
     point_peak: Vec<f64>,
+    /// What `fields(vars = ...)` asks for (temperature is always written).
+    vars: Vec<FieldVar>,
 }
 
 struct ProbeWriter {
@@ -339,16 +341,20 @@ impl RunObserver {
         );
         let material = &plan.materials[plan.domain.material];
         let fields = match (&plan.outputs.fields, out) {
-            (Some(f), Some(out)) => Some(FieldWriter {
-                series: PvdSeries::new(&out.join("fields.pvd")),
-                every_s: f.every_s,
-                next_s: 0.0,
-                count: 0,
-                solidus_k: material.solidus_k,
-                liquidus_k: material.liquidus_k,
-                point_temperature: vec![0.0; disc.points.position.len()],
-                point_peak: vec![0.0; disc.points.position.len()],
-            }),
+            (Some(f), Some(out)) => {
+                check_field_vars(plan, &f.vars)?;
+                Some(FieldWriter {
+                    series: PvdSeries::new(&out.join("fields.pvd")),
+                    every_s: f.every_s,
+                    next_s: 0.0,
+                    count: 0,
+                    solidus_k: material.solidus_k,
+                    liquidus_k: material.liquidus_k,
+                    point_temperature: vec![0.0; disc.points.position.len()],
+                    point_peak: vec![0.0; disc.points.position.len()],
+                    vars: f.vars.clone(),
+                })
+            }
             _ => None,
         };
         let probes = match (plan.outputs.probes.is_empty(), out) {
@@ -493,27 +499,85 @@ impl Observer for RunObserver {
     }
 }
 
+/// A mechanical field var needs mechanics in the plan's physics: refuse before the run rather
+/// than write a series without the asked arrays.
+fn check_field_vars(plan: &Plan, vars: &[FieldVar]) -> Result<(), String> {
+    let mechanical: Vec<&str> = vars
+        .iter()
+        .filter_map(|v| match v {
+            FieldVar::Displacement => Some("displacement"),
+            FieldVar::Stress => Some("stress"),
+            FieldVar::Pressure => Some("pressure"),
+            FieldVar::Young => Some("young"),
+            _ => None,
+        })
+        .collect();
+    if !mechanical.is_empty() && !plan.physics.has(Operator::Mechanics) {
+        return Err(format!(
+            "fields(vars = ...) asks for {} but the plan's physics leaves mechanics out \
+             (use `physics = auto` or list `mechanics`)",
+            mechanical.join(", ")
+        ));
+    }
+    Ok(())
+}
+
 impl FieldWriter {
-    /// One snapshot of the material points: temperature, peak temperature, phase, melt flags.
+    /// One snapshot: the material points (part 0, `fields_NNNNN.vtu`: temperature, and what
+    /// `vars` asks of peak temperature, phase, melt-pool flag, von Mises stress, pressure,
+    /// Young's modulus) and, when `vars` asks for displacement, the nodes (part 1,
+    /// `nodes_NNNNN.vtu`: temperature and displacement). Both at reference positions.
     fn write(&mut self, view: &StepView) -> Result<(), String> {
+        let wants = |v: FieldVar| self.vars.contains(&v);
         let sup = &view.discretization.point_supports;
         sup.interpolate(view.temperature_k, &mut self.point_temperature);
         sup.interpolate(view.peak_temperature_k, &mut self.point_peak);
         let phase: Vec<u8> = self
             .point_temperature
             .iter()
-            .map(|&t| hotm::output::vtu::phase_id(t, self.solidus_k, self.liquidus_k))
+            .map(|&t| phase_id(t, self.solidus_k, self.liquidus_k))
             .collect();
         let melt: Vec<u8> = self
             .point_temperature
             .iter()
             .map(|&t| u8::from(t >= self.solidus_k))
             .collect();
-        let scalars: [(&str, &[f64]); 2] = [
-            ("temperature_K", &self.point_temperature),
-            ("peak_temperature_K", &self.point_peak),
-        ];
-        let uint8s: [(&str, &[u8]); 2] = [("phase", &phase), ("melt_pool", &melt)];
+        let mech = view.mechanics;
+        // `check_field_vars` refused mechanical vars without mechanics, so a None here only
+        // means nothing mechanical was asked.
+        let per_point = |f: fn(&hotm::kernel::mechanics::Mechanics, usize) -> f64| -> Vec<f64> {
+            match mech {
+                Some(m) => (0..m.points.len()).map(|p| f(m, p)).collect(),
+                None => Vec::new(),
+            }
+        };
+        let von_mises = per_point(|m, p| m.point_von_mises(p));
+        let pressure = per_point(|m, p| m.point_pressure(p));
+        let young = per_point(|m, p| m.point_young(p));
+
+        let mut scalars: Vec<(&str, &[f64])> =
+            vec![(names::TEMPERATURE_K, &self.point_temperature)];
+        if wants(FieldVar::PeakTemperature) {
+            scalars.push((names::PEAK_TEMPERATURE_K, &self.point_peak));
+        }
+        if mech.is_some() {
+            if wants(FieldVar::Stress) {
+                scalars.push((names::VON_MISES_PA, &von_mises));
+            }
+            if wants(FieldVar::Pressure) {
+                scalars.push((names::PRESSURE_PA, &pressure));
+            }
+            if wants(FieldVar::Young) {
+                scalars.push((names::YOUNG_PA, &young));
+            }
+        }
+        let mut uint8s: Vec<(&str, &[u8])> = Vec::new();
+        if wants(FieldVar::Phase) {
+            uint8s.push((names::PHASE, &phase));
+        }
+        if wants(FieldVar::MeltPool) {
+            uint8s.push((names::MELT_POOL, &melt));
+        }
         let piece = VtuPiece {
             points: &view.discretization.points.position,
             scalars: &scalars,
@@ -526,6 +590,23 @@ impl FieldWriter {
         self.series
             .write_snapshot(view.time_s, 0, &file, &piece)
             .map_err(|e| e.to_string())?;
+        if let (Some(m), true) = (mech, wants(FieldVar::Displacement)) {
+            let node_scalars: [(&str, &[f64]); 1] = [(names::TEMPERATURE_K, view.temperature_k)];
+            let node_vectors: [(&str, &[[f64; 3]]); 1] =
+                [(names::DISPLACEMENT_M, &m.displacement_m)];
+            let nodes = VtuPiece {
+                points: &view.discretization.nodes.position,
+                scalars: &node_scalars,
+                vectors: &node_vectors,
+                int32s: &[],
+                uint8s: &[],
+                time_s: Some(view.time_s),
+            };
+            let file = format!("nodes_{:05}.vtu", self.count);
+            self.series
+                .write_snapshot(view.time_s, 1, &file, &nodes)
+                .map_err(|e| e.to_string())?;
+        }
         self.count += 1;
         Ok(())
     }

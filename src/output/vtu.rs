@@ -52,6 +52,12 @@ pub mod names {
     pub const DISPLACEMENT_M: &str = "displacement_m";
     /// Velocity, m/s (Float64 x 3).
     pub const VELOCITY_M_PER_S: &str = "velocity_m_per_s";
+    /// von Mises equivalent stress sqrt(3/2 s:s) of the Cauchy stress, Pa (Float64).
+    pub const VON_MISES_PA: &str = "von_mises_stress_Pa";
+    /// Pressure -tr(sigma)/3, Pa, positive in compression (Float64).
+    pub const PRESSURE_PA: &str = "pressure_Pa";
+    /// Young's modulus of the phase blend, Pa, zero in the melt (Float64).
+    pub const YOUNG_PA: &str = "young_modulus_Pa";
 }
 
 /// Phase id of a temperature: 0 solid (`T <= solidus`), 1 mushy (`solidus < T < liquidus`),
