@@ -469,25 +469,102 @@ fn thin_wall_one_spacing_thick() {
     assert!((f(&coarse, "melt_pool.width_m") - 20e-6).abs() < 1e-9);
 }
 
-/// A liquid compressed about 20 % under the Tait law (gamma 7). TODAY'S BEHAVIOUR, not the
-/// contract: the plan turns mechanics on (the recipe asks for pressure and displacement
-/// fields and fixes every face), but `hotm run` runs heat only and still lists `mechanics`
-/// among the operators that ran: the mechanical answer is silently missing. FIXME(issue 5):
-/// when the mechanics kernel lands (branch `mech`), assert the pressure of the confined
-/// heated liquid (order 1e7-1e8 Pa), or a diagnostic if the Tait solve fails.
+/// The Float64 point-data array `name` of a raw-appended `.vtu` as `hotm run` writes it
+/// (UInt64 block headers; offsets relative to the byte after `_`). A small reader of its own,
+/// sharing no code with the writer.
+fn vtu_f64_array(path: &std::path::Path, name: &str) -> Vec<f64> {
+    let bytes = std::fs::read(path).expect("snapshot file");
+    let marker = b"<AppendedData encoding=\"raw\">";
+    let at = bytes
+        .windows(marker.len())
+        .position(|w| w == marker)
+        .expect("raw appended data");
+    let data = at
+        + marker.len()
+        + bytes[at + marker.len()..]
+            .iter()
+            .position(|b| *b == b'_')
+            .unwrap()
+        + 1;
+    let head = String::from_utf8_lossy(&bytes[..at]);
+    let tag_at = head
+        .find(&format!("Name=\"{name}\""))
+        .unwrap_or_else(|| panic!("no array {name} in {}", path.display()));
+    let tag = &head[tag_at..tag_at + head[tag_at..].find("/>").unwrap()];
+    assert!(
+        head[..tag_at].ends_with("type=\"Float64\" "),
+        "{name} is Float64"
+    );
+    let offset: usize = tag
+        .split("offset=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let start = data + offset;
+    let n_bytes = u64::from_le_bytes(bytes[start..start + 8].try_into().unwrap()) as usize;
+    bytes[start + 8..start + 8 + n_bytes]
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect()
+}
+
+/// A liquid compressed 20 % under the Murnaghan-Tait law, fixed on every face: the contract
+/// is p = (C/gamma)((rho_solid / rho_liquid)^gamma - 1) = 1e7 Pa (1.25^7 - 1) = 3.7684e7 Pa at
+/// every material point (HOTM liquid model, Fan & Li 2019 eq 23, as in
+/// `kernel::mechanics::phase_model`; C 7e7 Pa, gamma 7 and the densities from the recipe),
+/// within 1 %. TODAY'S BEHAVIOUR, not the contract: the mechanics runs and the pressure is
+/// exact after a 2 us step (measured with the kernel directly), but by the first thermal step
+/// (8.8 us) the nodes have tangled, the points' volumes add up to 1.2-1.3 times the box's and
+/// the pressure has relaxed to about 0 (between -C/gamma and a few 1e7 Pa), silently.
+/// FIXME(issue 5): when re-solved points keep a consistent volume, turn the end check into
+/// the contract (`|p / p_tait - 1| < 0.01` at every point).
 #[test]
-fn tait_compression_today_runs_heat_only() {
-    let s = finished("tait-compression", &[], NO_POOL);
+fn tait_compression_today_loses_its_pressure() {
+    let out_dir = std::env::temp_dir().join(format!("hotm-stress-tait-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out_dir);
+    let out = Command::new(env!("CARGO_BIN_EXE_hotm"))
+        .args([
+            "run",
+            "recipes/stress/tait-compression.amr",
+            "--json",
+            "--threads",
+            "1",
+        ])
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .expect("hotm runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let s: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+    assert_no_missing_numbers(&s, "", NO_POOL);
+    assert!(f(&s, "energy.balance_error").abs() <= 1e-4);
     let physics = s["physics"].as_array().expect("physics list");
     assert!(physics.iter().any(|p| p == "mechanics"), "{physics:?}");
-    let text = serde_json::to_string(&s).unwrap();
-    for word in ["pressure", "displacement", "stress"] {
-        assert!(
-            !text.contains(word),
-            "the summary now reports {word}: update this test"
-        );
-    }
-    eprintln!("tait-compression: finished, heat only (mechanics listed but not run)");
+    assert!(n(&s, "mechanics.substeps") > 0, "the mechanics ran");
+
+    let (c_pa, gamma) = (7e7, 7.0);
+    let p_tait = c_pa / gamma * ((8440.0f64 / 6752.0).powf(gamma) - 1.0);
+    let pressure = vtu_f64_array(&out_dir.join("fields_00002.vtu"), "pressure_Pa");
+    assert_eq!(pressure.len() as u64, n(&s, "counts.material_points"));
+    assert!(pressure.iter().all(|p| p.is_finite()));
+    let mean = pressure.iter().sum::<f64>() / pressure.len() as f64;
+    let worst = pressure
+        .iter()
+        .map(|p| (p / p_tait - 1.0).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "tait-compression: Tait p {p_tait:.4e} Pa; at the end mean p {mean:.4e} Pa, worst |p/p_tait - 1| {worst:.3}"
+    );
+    assert!(
+        worst > 0.01,
+        "the confined liquid now holds its Tait pressure within 1 %: make this the contract"
+    );
+    let _ = std::fs::remove_dir_all(&out_dir);
 }
 
 /// The human summary reports the same rejected steps, by cause, as the JSON summary (the
