@@ -594,6 +594,9 @@ fn summary(plan: &hotm::Plan, file: &std::path::Path, limit: Option<u64>) -> Str
     );
     let ops: Vec<String> = plan.physics.on.iter().map(|o| op_name(*o)).collect();
     let _ = writeln!(s, "  physics    {}", ops.join(", "));
+    if let Some(why) = hotm::plan::physics::mechanics_reason(plan) {
+        let _ = writeln!(s, "  mechanics  on: {why}");
+    }
     for left in &plan.physics.left_out {
         let _ = writeln!(
             s,

@@ -127,3 +127,53 @@ pub fn decide(choice: &Choice, facts: &SceneFacts) -> Physics {
     );
     physics
 }
+
+/// Why a plan runs mechanics, for `hotm plan` (None when it does not: the plan's `left_out`
+/// then says why). Read from the plan: the mechanical field outputs and the faces with a
+/// mechanical condition (a symmetric plan's `front` roller is the symmetry plane, not asked);
+/// with neither, only the recipe's `physics { mechanics = on }` can have turned it on.
+pub fn mechanics_reason(plan: &super::Plan) -> Option<String> {
+    if !plan.physics.has(Operator::Mechanics) {
+        return None;
+    }
+    let mut reasons = Vec::new();
+    if let Some(fields) = &plan.outputs.fields {
+        let asked: Vec<&str> = fields
+            .vars
+            .iter()
+            .filter_map(|v| match v {
+                FieldVar::Displacement => Some("displacement"),
+                FieldVar::Stress => Some("stress"),
+                FieldVar::Pressure => Some("pressure"),
+                FieldVar::Young => Some("young"),
+                _ => None,
+            })
+            .collect();
+        if !asked.is_empty() {
+            reasons.push(format!("the fields ask for {}", asked.join(", ")));
+        }
+    }
+    // The recipe's face names, in the order of `Boundaries::faces`.
+    let names = ["left", "right", "front", "back", "bottom", "top"];
+    let faces: Vec<String> = plan
+        .boundaries
+        .faces()
+        .iter()
+        .zip(names)
+        .filter_map(|(face, name)| {
+            let symmetry = name == "front" && plan.domain.symmetric_about_y0;
+            match face.mechanical {
+                super::MechanicalFace::Fixed => Some(format!("{name} fixed")),
+                super::MechanicalFace::Roller if !symmetry => Some(format!("{name} roller")),
+                _ => None,
+            }
+        })
+        .collect();
+    if !faces.is_empty() {
+        reasons.push(format!("mechanical conditions: {}", faces.join(", ")));
+    }
+    if reasons.is_empty() {
+        reasons.push("turned on in the recipe (`physics { mechanics = on }`)".into());
+    }
+    Some(reasons.join("; "))
+}
