@@ -225,8 +225,11 @@ fn a_node_below_zero_kelvin_at_the_minimum_step_is_a_diagnostic() {
     let mut plan = common::eagar_tsai_plan(40e-6, 0.5);
     plan.time.fixed_step_s = Some(1e-3);
     plan.time.min_step_s = 0.6e-3;
-    let (what, time_s, step, help) =
-        numerical_error(run(&plan, &common::fixture_options(), &mut Steps::default()));
+    let (what, time_s, step, help) = numerical_error(run(
+        &plan,
+        &common::fixture_options(),
+        &mut Steps::default(),
+    ));
     assert!(what.contains("below 0 K"), "{what}");
     assert!(time_s > 0.0 && step > 0, "at t = {time_s} s, step {step}");
     assert!(help.contains("minimum step"), "{help}");

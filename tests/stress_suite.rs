@@ -523,7 +523,7 @@ fn vtu_f64_array(path: &std::path::Path, name: &str) -> Vec<f64> {
 /// FIXME(issue 5): when re-solved points keep a consistent volume, turn the end check into
 /// the contract (`|p / p_tait - 1| < 0.01` at every point).
 #[test]
-fn tait_compression_today_loses_its_pressure() {
+fn tait_compression_holds_its_pressure_or_stops_with_a_diagnostic() {
     let out_dir = std::env::temp_dir().join(format!("hotm-stress-tait-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out_dir);
     let out = Command::new(env!("CARGO_BIN_EXE_hotm"))
@@ -539,31 +539,49 @@ fn tait_compression_today_loses_its_pressure() {
         .output()
         .expect("hotm runs");
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(0), "{stderr}");
-    let s: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
-    assert_no_missing_numbers(&s, "", NO_POOL);
-    assert!(f(&s, "energy.balance_error").abs() <= 1e-4);
-    let physics = s["physics"].as_array().expect("physics list");
-    assert!(physics.iter().any(|p| p == "mechanics"), "{physics:?}");
-    assert!(n(&s, "mechanics.substeps") > 0, "the mechanics ran");
-
-    let (c_pa, gamma) = (7e7, 7.0);
-    let p_tait = c_pa / gamma * ((8440.0f64 / 6752.0).powf(gamma) - 1.0);
-    let pressure = vtu_f64_array(&out_dir.join("fields_00002.vtu"), "pressure_Pa");
-    assert_eq!(pressure.len() as u64, n(&s, "counts.material_points"));
-    assert!(pressure.iter().all(|p| p.is_finite()));
-    let mean = pressure.iter().sum::<f64>() / pressure.len() as f64;
-    let worst = pressure
-        .iter()
-        .map(|p| (p / p_tait - 1.0).abs())
-        .fold(0.0, f64::max);
-    eprintln!(
-        "tait-compression: Tait p {p_tait:.4e} Pa; at the end mean p {mean:.4e} Pa, worst |p/p_tait - 1| {worst:.3}"
-    );
-    assert!(
-        worst > 0.01,
-        "the confined liquid now holds its Tait pressure within 1 %: make this the contract"
-    );
+    match out.status.code() {
+        // Finished: the contract is the Tait law within 1 % at every point.
+        Some(0) => {
+            let s: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+            assert_no_missing_numbers(&s, "", NO_POOL);
+            assert!(f(&s, "energy.balance_error").abs() <= 1e-4);
+            let physics = s["physics"].as_array().expect("physics list");
+            assert!(physics.iter().any(|p| p == "mechanics"), "{physics:?}");
+            assert!(n(&s, "mechanics.substeps") > 0, "the mechanics ran");
+            let (c_pa, gamma) = (7e7, 7.0);
+            let p_tait = c_pa / gamma * ((8440.0f64 / 6752.0).powf(gamma) - 1.0);
+            let pressure = vtu_f64_array(&out_dir.join("fields_00002.vtu"), "pressure_Pa");
+            assert_eq!(pressure.len() as u64, n(&s, "counts.material_points"));
+            let worst = pressure
+                .iter()
+                .map(|p| (p / p_tait - 1.0).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst < 0.01,
+                "finished with a wrong pressure: worst |p / p_tait - 1| = {worst:.3} (Tait {p_tait:.4e} Pa)"
+            );
+        }
+        // Stopped: a numerical diagnostic that names the cause and what to change. Today the
+        // LME re-solves under pressure are not volume-consistent and the point set tangles
+        // within the first thermal step (docs/mechanics.md); the kernel's tangle check stops
+        // the run instead of reporting the relaxed, wrong pressure.
+        Some(3) => {
+            assert!(
+                stderr.contains("error[kernel::numerical]: mechanics"),
+                "{stderr}"
+            );
+            assert!(
+                stderr.contains("moved") || stderr.contains("overlap"),
+                "{stderr}"
+            );
+            assert!(
+                stderr.contains("help:") && stderr.contains("docs/mechanics.md"),
+                "{stderr}"
+            );
+            eprintln!("tait-compression: stopped with a diagnostic: {stderr}");
+        }
+        other => panic!("exit {other:?}: {stderr}"),
+    }
     let _ = std::fs::remove_dir_all(&out_dir);
 }
 

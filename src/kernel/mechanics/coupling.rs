@@ -128,6 +128,7 @@ pub fn follow_thermal_step(
     mech.advance(dt_s).map_err(fail)?;
     // Land exactly on the step's end temperatures (stresses, masses, forces refreshed).
     mech.set_nodal_temperatures(temperature_k).map_err(fail)?;
+    check_point_set(mech, step)?;
     if std::env::var("HOTM_DEBUG_MECHANICS").is_ok() {
         eprintln!(
             "mechanics: step {step} t {:.4e} s substeps {} rise {:.3e} m von Mises {:.3e} Pa KE {:.3e} J stored {:.3e} J resolved {}",
@@ -139,6 +140,72 @@ pub fn follow_thermal_step(
             mech.stored_energy(),
             mech.report.resolved_points
         );
+    }
+    Ok(())
+}
+
+/// Largest ratio of the material points' summed volume to the volume of the nodes' bounding
+/// box before the point set counts as tangled. The body lies inside the hull of its nodes, so
+/// a consistent point set never exceeds 1; 2 % leaves room for round-off and for the
+/// quadrature of curved boundaries.
+const MAX_VOLUME_OVERLAP: f64 = 1.02;
+
+/// Stop with a diagnostic when the point set has tangled, instead of returning stresses from
+/// overlapping points. Two cheap necessary conditions: the points' volumes must fit inside
+/// the nodes' bounding box (found violated by 20 % in `recipes/stress/tait-compression.amr`,
+/// where LME re-solves under pressure are not volume-consistent, `docs/mechanics.md`), and no
+/// node may move further than the body's smallest side.
+fn check_point_set(mech: &Mechanics, step: usize) -> Result<(), KernelError> {
+    let mut low = [f64::INFINITY; 3];
+    let mut high = [f64::NEG_INFINITY; 3];
+    for x in &mech.node_position_m {
+        for d in 0..3 {
+            low[d] = low[d].min(x[d]);
+            high[d] = high[d].max(x[d]);
+        }
+    }
+    let mut ref_low = [f64::INFINITY; 3];
+    let mut ref_high = [f64::NEG_INFINITY; 3];
+    for x in &mech.reference_node_m {
+        for d in 0..3 {
+            ref_low[d] = ref_low[d].min(x[d]);
+            ref_high[d] = ref_high[d].max(x[d]);
+        }
+    }
+    let smallest_side = (0..3)
+        .map(|d| ref_high[d] - ref_low[d])
+        .fold(f64::INFINITY, f64::min);
+    let (far, far_node) = mech
+        .displacement_m
+        .iter()
+        .enumerate()
+        .map(|(a, u)| ((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt(), a))
+        .fold((0.0, 0), |best, x| if x.0 > best.0 { x } else { best });
+    let help = "the mechanical point set has tangled; a known limit: re-solving the shape functions of points under pressure is not volume-consistent yet (docs/mechanics.md). For thermal results leave mechanics out (`physics { mechanics = off }`); library users can lower `MechanicsRunOptions::cfl` or raise `reconnect_fraction`";
+    if !(far <= smallest_side) {
+        return Err(KernelError::Numerical {
+            what: format!(
+                "mechanics: node {far_node} moved {far:.3e} m, more than the body's smallest side ({smallest_side:.3e} m)"
+            ),
+            time_s: mech.time_s,
+            step,
+            position_m: mech.node_position_m.get(far_node).copied(),
+            help: help.into(),
+        });
+    }
+    let box_volume: f64 = (0..3).map(|d| high[d] - low[d]).product();
+    let point_volume: f64 = mech.points.iter().map(|p| p.volume_m3).sum();
+    let ratio = point_volume / box_volume;
+    if !(ratio <= MAX_VOLUME_OVERLAP) {
+        return Err(KernelError::Numerical {
+            what: format!(
+                "mechanics: the material points' volumes add up to {ratio:.3} times the volume of the nodes' bounding box (points overlap)"
+            ),
+            time_s: mech.time_s,
+            step,
+            position_m: None,
+            help: help.into(),
+        });
     }
     Ok(())
 }
