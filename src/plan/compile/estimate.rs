@@ -171,6 +171,11 @@ const TRANSITION_CELLS: f64 = 1.0;
 /// million top-face cells stand for a tree far beyond any memory: the count stays cheap.
 const MAX_TOP_FACE_CELLS: usize = 2_000_000;
 
+/// Largest number of (cell, candidate segment) pairs the lattice count may hold or test
+/// (8 bytes each in the candidate lists: at most 400 MB, usually far less, and a few seconds
+/// of distance tests); beyond it the band model is used.
+const MAX_CANDIDATE_ENTRIES: u64 = 50_000_000;
+
 /// Leaves and nodes of the kernel's octree before its 2:1 balance, counted on the same
 /// lattice (`kernel::points::octree`: root cells near `coarsest`, levels halving down to near
 /// `finest`, a cell split while its box lies within `refine_within + h` of a laser-on segment
@@ -246,6 +251,17 @@ fn lattice_counts(
     let mut corners_split: Vec<std::collections::HashSet<(u64, u64)>> =
         vec![Default::default(); n_levels];
     let mut visited = 0usize;
+    // Work and memory of the walk are bounded before anything is allocated: root cells times
+    // segments (every root starts with all of them as candidates), and the candidate lists
+    // pushed while walking. A fuzzed recipe with a tiny coarsest spacing and a long hatch
+    // once made this walk allocate 24 GB; past the budget the band model answers instead.
+    let root_cells = n_roots[0].saturating_mul(n_roots[1]);
+    if root_cells > MAX_TOP_FACE_CELLS as u64
+        || root_cells.saturating_mul(paths.len().max(1) as u64) > MAX_CANDIDATE_ENTRIES
+    {
+        return None;
+    }
+    let mut candidate_entries = root_cells * paths.len() as u64;
     let all: Vec<usize> = (0..paths.len()).collect();
     let mut stack: Vec<(u32, u64, u64, Vec<usize>)> = Vec::new();
     for j in 0..n_roots[1] {
@@ -280,6 +296,10 @@ fn lattice_counts(
         split_cells[l] += 1;
         for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
             corners_split[l].insert((i + di, j + dj));
+        }
+        candidate_entries += 4 * near.len() as u64;
+        if candidate_entries > MAX_CANDIDATE_ENTRIES {
+            return None;
         }
         for (ci, cj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
             stack.push((level + 1, 2 * i + ci, 2 * j + cj, near.clone()));
@@ -636,5 +656,33 @@ mod tests {
                 "gamma {gamma}: model {model}, measured {measured}"
             );
         }
+    }
+
+    #[test]
+    fn huge_root_grids_and_long_hatches_fall_back_before_allocating() {
+        // 5 mm box at finest = coarsest = 1 um: 25 million root cells on the top face; with
+        // 200 segments the walk would have pushed 25e6 candidate lists of 200 entries (40 GB)
+        // before its cell cap was checked (a fuzzed recipe was OOM-killed at 24 GB). The
+        // lattice count must refuse up front and the estimate still answer.
+        let segments: Vec<Segment> = (0..200)
+            .map(|k| {
+                let y = -1e-3 + 1e-5 * k as f64;
+                Segment {
+                    from: [-1e-3, y, 0.0],
+                    to: [1e-3, y, 0.0],
+                    start_s: k as f64 * 1e-3,
+                    end_s: (k + 1) as f64 * 1e-3,
+                    power_w: 100.0,
+                    laser_on: true,
+                }
+            })
+            .collect();
+        let d = domain(5e-3, 1e-3);
+        let r = resolution(1e-6, 1e-6, 1e-4);
+        let (min, max) = d.shape.bounds();
+        assert!(lattice_counts(min, max, &r, &segments).is_none());
+        let e = estimate(&d, &r, &segments);
+        // 5 x 5 x 1 mm at 1 um, one point per cell: 2.5e10 points.
+        assert!(e.material_points > 20_000_000_000, "{e:?}");
     }
 }
