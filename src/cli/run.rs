@@ -45,7 +45,7 @@ pub struct RunArgs<'a> {
 /// Run one recipe or plan; returns the exit code.
 pub fn run(args: &RunArgs) -> u8 {
     let wall = Instant::now();
-    let plan = match load_plan(args) {
+    let plan = match load_plan(args.file, args.overrides, args.scene, args.color) {
         Ok(plan) => plan,
         Err(code) => return code,
     };
@@ -226,33 +226,39 @@ fn refuse_over_limit(
     Some(1)
 }
 
-/// A plan from a `.json` file, or compiled from a recipe (diagnostics printed).
-fn load_plan(args: &RunArgs) -> Result<Plan, u8> {
-    if args.file.extension().is_some_and(|e| e == "json") {
-        let text = std::fs::read_to_string(args.file).map_err(|e| {
-            eprintln!("error: cannot read {}: {e}", args.file.display());
+/// A plan from a `.json` file (as `hotm plan --json` writes), or compiled from a recipe with
+/// `overrides` (diagnostics printed); the error is the exit code. Shared by `hotm run` and
+/// `hotm study`.
+pub(crate) fn load_plan(
+    file: &Path,
+    overrides: &[Override],
+    scene: Option<&str>,
+    color: bool,
+) -> Result<Plan, u8> {
+    if file.extension().is_some_and(|e| e == "json") {
+        let text = std::fs::read_to_string(file).map_err(|e| {
+            eprintln!("error: cannot read {}: {e}", file.display());
             2u8
         })?;
-        if !args.overrides.is_empty() {
+        if !overrides.is_empty() {
             eprintln!("error: `--set` applies to recipes; a plan file has no `let`s to override");
             return Err(2);
         }
         return serde_json::from_str::<Plan>(&text).map_err(|e| {
             eprintln!(
                 "error[plan::invalid]: {} is not a hotm plan: {e}",
-                args.file.display()
+                file.display()
             );
             1u8
         });
     }
-    let compiled =
-        hotm::compile_file(&FsWorld, args.file, args.overrides, args.scene).map_err(|e| {
-            eprintln!("error: {e}");
-            2u8
-        })?;
+    let compiled = hotm::compile_file(&FsWorld, file, overrides, scene).map_err(|e| {
+        eprintln!("error: {e}");
+        2u8
+    })?;
     eprint!(
         "{}",
-        hotm::render(&compiled.diagnostics, &compiled.sources, args.color)
+        hotm::render(&compiled.diagnostics, &compiled.sources, color)
     );
     compiled.plan.ok_or(1)
 }

@@ -15,7 +15,7 @@ use hotm::study::convergence::{
     analytic_reference, estimate_level, levels, run_level, value, Band, Metric, ReferenceSource,
     Settings, Study, Vary,
 };
-use hotm::{FsWorld, Override};
+use hotm::Override;
 use std::path::Path;
 
 /// Arguments of `hotm study convergence`.
@@ -43,7 +43,7 @@ pub fn convergence(args: &ConvergenceArgs) -> u8 {
         },
         None => memory::default_limit_bytes(),
     };
-    let base = match load_plan(args) {
+    let base = match super::run::load_plan(args.file, args.overrides, args.scene, args.color) {
         Ok(plan) => plan,
         Err(code) => return code,
     };
@@ -178,38 +178,6 @@ pub fn convergence(args: &ConvergenceArgs) -> u8 {
         print!("{}", table(&study, args.file));
     }
     0
-}
-
-/// A plan from a `.json` file (as `hotm plan --json` writes), or compiled from a recipe
-/// (diagnostics printed).
-fn load_plan(args: &ConvergenceArgs) -> Result<hotm::Plan, u8> {
-    if args.file.extension().is_some_and(|e| e == "json") {
-        if !args.overrides.is_empty() {
-            eprintln!("error: `--set` applies to recipes; a plan file has no `let`s to override");
-            return Err(2);
-        }
-        let text = std::fs::read_to_string(args.file).map_err(|e| {
-            eprintln!("error: cannot read {}: {e}", args.file.display());
-            2u8
-        })?;
-        return serde_json::from_str::<hotm::Plan>(&text).map_err(|e| {
-            eprintln!(
-                "error[plan::invalid]: {} is not a hotm plan: {e}",
-                args.file.display()
-            );
-            1u8
-        });
-    }
-    let compiled =
-        hotm::compile_file(&FsWorld, args.file, args.overrides, args.scene).map_err(|e| {
-            eprintln!("error: {e}");
-            2u8
-        })?;
-    eprint!(
-        "{}",
-        hotm::render(&compiled.diagnostics, &compiled.sources, args.color)
-    );
-    compiled.plan.ok_or(1)
 }
 
 fn write_outputs(study: &Study, json_text: &str, file: &Path, out: &Path) -> Result<(), String> {
