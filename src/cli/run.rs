@@ -9,7 +9,7 @@ use hotm::kernel::discretization::Discretization;
 use hotm::kernel::discretization::ShapeEvaluator;
 use hotm::kernel::run::{run_on, Observer, RunOptions, StepView};
 use hotm::measure::line::FieldProbe;
-use hotm::measure::melt_pool::{centreline_extent, measurement_track, MeltPool, Track};
+use hotm::measure::melt_pool::{measurement_track, CentrelineSampling, MeltPool, Track};
 use hotm::output::atomic::write_atomic;
 use hotm::output::csv::{write_solidification_csv, ProbeHistory};
 use hotm::output::isotherm_velocity::isotherm_velocities;
@@ -735,26 +735,12 @@ fn length_ends(
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let step_m = (min_spacing / 8.0).max(1e-9);
-    let (lo, hi) = plan.domain.shape.bounds();
-    let reach_m = (0..3).map(|d| hi[d] - lo[d]).fold(0.0, f64::max);
-    let top_z = hi[2] - 1e-6 * step_m;
-    let f = ((time_s - track.start_s) / (track.end_s - track.start_s)).clamp(0.0, 1.0);
-    let mut beam = track.at(f);
-    if plan.domain.symmetric_about_y0 {
-        beam[1] = beam[1].max(1e-6 * step_m);
-    }
+    // The kernel's own sampling, so the marks follow its rule exactly.
+    let sampling = CentrelineSampling::new(plan, min_spacing);
+    let beam = sampling.beam_at(plan, track, time_s);
     let mut probe = FieldProbe::new(shapes, field);
-    let (length, rear, front, _) = centreline_extent(
-        &mut probe,
-        beam,
-        track.direction,
-        top_z,
-        pool.isotherm_k,
-        step_m,
-        reach_m,
-        plan.laser.radius_m,
-    );
+    let (length, rear, front, _) =
+        sampling.extent_at(plan, &mut probe, track, time_s, pool.isotherm_k);
     if length <= 0.0 {
         return None;
     }

@@ -23,7 +23,7 @@ use crate::measure::cooling_rate::cooling_rate;
 use crate::measure::energy::EnergyLedger;
 use crate::measure::line::FieldProbe;
 use crate::measure::melt_pool::{
-    centreline_extent, measurement_track, section_width_depth, MeltPool, Track,
+    measurement_track, section_width_depth, CentrelineSampling, MeltPool, Track,
 };
 use crate::measure::section::SectionProbes;
 use crate::plan::{Operator, Plan};
@@ -501,10 +501,9 @@ fn time_loop(
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let step_m = (min_spacing / 8.0).max(1e-9);
+    let sampling = CentrelineSampling::new(plan, min_spacing);
+    let (step_m, reach_m, top_z) = (sampling.step_m, sampling.reach_m, sampling.top_z_m);
     let (lo, hi) = plan.domain.shape.bounds();
-    let reach_m = (0..3).map(|d| hi[d] - lo[d]).fold(0.0, f64::max);
-    let top_z = hi[2] - 1e-6 * step_m;
     let measure_time = track.map(|tr| tr.end_s.min(plan.time.end_s));
     let mut in_situ: Option<(f64, Option<f64>, f64)> = None; // (length, cooling rate, time)
                                                              // Peak temperatures of the interpolated field on the width/depth section.
@@ -735,9 +734,7 @@ fn time_loop(
                     &tr,
                     t,
                     iso,
-                    top_z,
-                    step_m,
-                    reach_m,
+                    &sampling,
                 ));
             }
         }
@@ -914,7 +911,6 @@ fn update_peaks(
 
 /// Pool length and cooling rate from the instantaneous field with the beam at the track's
 /// position for time `t_s`.
-#[allow(clippy::too_many_arguments)]
 fn measure_in_situ(
     plan: &Plan,
     shapes: &dyn ShapeEvaluator,
@@ -922,26 +918,13 @@ fn measure_in_situ(
     track: &Track,
     t_s: f64,
     isotherm_k: f64,
-    top_z: f64,
-    step_m: f64,
-    reach_m: f64,
+    sampling: &CentrelineSampling,
 ) -> (f64, Option<f64>, f64) {
-    let f = ((t_s - track.start_s) / (track.end_s - track.start_s)).clamp(0.0, 1.0);
-    let mut beam = track.at(f);
-    if plan.domain.symmetric_about_y0 {
-        beam[1] = beam[1].max(1e-6 * step_m);
-    }
+    let beam = sampling.beam_at(plan, track, t_s);
     let mut probe = FieldProbe::new(shapes, temperature);
-    let (length, _rear, _front, hottest) = centreline_extent(
-        &mut probe,
-        beam,
-        track.direction,
-        top_z,
-        isotherm_k,
-        step_m,
-        reach_m,
-        plan.laser.radius_m,
-    );
+    let (length, _rear, _front, hottest) =
+        sampling.extent_at(plan, &mut probe, track, t_s, isotherm_k);
+    let (top_z, step_m, reach_m) = (sampling.top_z_m, sampling.step_m, sampling.reach_m);
     let rate = plan.outputs.cooling_rate.as_ref().and_then(|c| {
         cooling_rate(
             &mut probe,

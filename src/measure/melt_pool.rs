@@ -85,6 +85,63 @@ pub struct MeltPool {
     pub section_m: [f64; 3],
 }
 
+/// Where and how finely the in-situ length is sampled: the same for the kernel's measurement
+/// and for anything that redraws it (the top-view picture), so they cannot drift apart.
+#[derive(Clone, Copy, Debug)]
+pub struct CentrelineSampling {
+    /// Sampling step along the centreline, m (an eighth of the finest node spacing).
+    pub step_m: f64,
+    /// How far to look from the beam, m (the box's longest side).
+    pub reach_m: f64,
+    /// Height of the sampled line, m (just below the top face, inside the body).
+    pub top_z_m: f64,
+}
+
+impl CentrelineSampling {
+    /// From the plan's box and the finest node spacing, m.
+    pub fn new(plan: &Plan, finest_node_spacing_m: f64) -> Self {
+        let step_m = (finest_node_spacing_m / 8.0).max(1e-9);
+        let (lo, hi) = plan.domain.shape.bounds();
+        CentrelineSampling {
+            step_m,
+            reach_m: (0..3).map(|d| hi[d] - lo[d]).fold(0.0, f64::max),
+            top_z_m: hi[2] - 1e-6 * step_m,
+        }
+    }
+
+    /// The beam on `track` at `t_s`, nudged off the symmetry plane of a half-domain plan
+    /// (evaluation points on y = 0 lie on the body's face).
+    pub fn beam_at(&self, plan: &Plan, track: &Track, t_s: f64) -> [f64; 3] {
+        let f = ((t_s - track.start_s) / (track.end_s - track.start_s)).clamp(0.0, 1.0);
+        let mut beam = track.at(f);
+        if plan.domain.symmetric_about_y0 {
+            beam[1] = beam[1].max(1e-6 * self.step_m);
+        }
+        beam
+    }
+
+    /// `centreline_extent` for the beam on `track` at `t_s`: (length, rear, front, hottest).
+    pub fn extent_at(
+        &self,
+        plan: &Plan,
+        probe: &mut FieldProbe,
+        track: &Track,
+        t_s: f64,
+        isotherm_k: f64,
+    ) -> (f64, f64, f64, f64) {
+        centreline_extent(
+            probe,
+            self.beam_at(plan, track, t_s),
+            track.direction,
+            self.top_z_m,
+            isotherm_k,
+            self.step_m,
+            self.reach_m,
+            plan.laser.radius_m,
+        )
+    }
+}
+
 /// Centreline length at the surface `top_z_m` around the beam at `beam_m`: returns
 /// `(length, rear, front, hottest)` with rear, front and the hottest sample as signed
 /// distances from the beam along the track direction, m. `step_m` is the sampling step (a fraction of the spacing), `reach_m`
