@@ -12,6 +12,7 @@
 
 pub mod compile;
 pub mod physics;
+pub mod planar;
 
 use serde::{Deserialize, Serialize};
 

@@ -31,6 +31,7 @@
 //! independent of gamma, were 2x over at gamma 10 and 5x under at gamma 1.8 (meander: 364 MB
 //! estimated, 1.83 GB used).
 
+use crate::plan::planar::segment_rectangle_distance;
 use crate::plan::{Domain, Estimate, Resolution, Segment};
 
 /// Bytes per material point assumed for the memory estimate.
@@ -323,67 +324,6 @@ fn lattice_counts(
         existing_layers = 2 * split_z;
     }
     Some((leaves, nodes))
-}
-
-/// Exact distance between a segment (x0, y0, x1, y1) and a rectangle in the plane (as
-/// `kernel::points::octree` computes it; the plan does not depend on the kernel): zero when
-/// they meet, otherwise the smallest endpoint-to-rectangle or corner-to-segment distance.
-fn segment_rectangle_distance(s: [f64; 4], lo: [f64; 2], hi: [f64; 2]) -> f64 {
-    let (a, b) = ([s[0], s[1]], [s[2], s[3]]);
-    if segment_meets_rectangle(a, b, lo, hi) {
-        return 0.0;
-    }
-    let mut d = point_rectangle_distance(a, lo, hi).min(point_rectangle_distance(b, lo, hi));
-    for corner in [
-        [lo[0], lo[1]],
-        [hi[0], lo[1]],
-        [lo[0], hi[1]],
-        [hi[0], hi[1]],
-    ] {
-        d = d.min(point_segment_distance(corner, a, b));
-    }
-    d
-}
-
-fn point_rectangle_distance(p: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> f64 {
-    let dx = (lo[0] - p[0]).max(0.0).max(p[0] - hi[0]);
-    let dy = (lo[1] - p[1]).max(0.0).max(p[1] - hi[1]);
-    dx.hypot(dy)
-}
-
-fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let ab = [b[0] - a[0], b[1] - a[1]];
-    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (a[0] + t * ab[0] - p[0]).hypot(a[1] + t * ab[1] - p[1])
-}
-
-/// Does the segment a-b cross the rectangle (Liang-Barsky clipping)?
-fn segment_meets_rectangle(a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> bool {
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for axis in 0..2 {
-        let d = b[axis] - a[axis];
-        if d == 0.0 {
-            if a[axis] < lo[axis] || a[axis] > hi[axis] {
-                return false;
-            }
-        } else {
-            let (mut ta, mut tb) = ((lo[axis] - a[axis]) / d, (hi[axis] - a[axis]) / d);
-            if ta > tb {
-                std::mem::swap(&mut ta, &mut tb);
-            }
-            t0 = t0.max(ta);
-            t1 = t1.min(tb);
-            if t0 > t1 {
-                return false;
-            }
-        }
-    }
-    true
 }
 
 /// In-plane distance from every cell centre of a grid over the top face to the nearest
