@@ -232,15 +232,18 @@ fn run(
     )
 }
 
-/// The defaults (gamma 1.8, tol 1e-4, 2 Gauss points per edge), measured:
+/// Gamma 1.8, tol 1e-4, 2 Gauss points per edge (the defaults until 2026-12-14), measured:
 /// uniform 8^3 -> 16^3 cells: e_L2 1.13e-2 -> 2.75e-3 (order 2.0), e_H1 2.7e-2 -> 1.07e-2,
 /// patch-test e_H1 2.3e-4 -> 1.7e-4 (the quadrature error of smooth LME functions).
 /// Graded octree (roots L/4, two levels finer in the band): e_L2 1.8e-2, e_H1 5.2e-2, patch-test
 /// e_H1 2.1e-2: the quadrature error in the transition leaves, which does not shrink under
 /// refinement (the transition is self-similar), is the accuracy floor of graded regions.
 #[test]
-fn defaults_converge_and_pass_the_patch_test() {
-    let lme = LmeParams::default();
+fn gamma_1_8_converges_and_passes_the_patch_test() {
+    let lme = LmeParams {
+        gamma: 1.8,
+        tolerance: 1e-4,
+    };
     let n = hotm::kernel::build::DEFAULT_POINTS_PER_CELL_EDGE;
     let coarse = run(8, 0, lme, n);
     let fine = run(16, 0, lme, n);
@@ -261,6 +264,38 @@ fn defaults_converge_and_pass_the_patch_test() {
     assert!(graded.5 < 2.5e-2, "graded patch H1 error {}", graded.5);
 }
 
+/// The defaults (gamma 10 with the support floor R = h, i.e. the leaf's own nodes; 2 Gauss
+/// points per edge), measured: uniform 8^3 -> 16^3: e_L2 1.08e-2 -> 2.71e-3 (order 2.0), e_H1
+/// 6.0e-2 -> 3.0e-2 (order 1, as trilinear elements: on a uniform leaf LME over its 8 corners
+/// is trilinear), patch-test e_H1 2e-11 and 4e-11 (exact: linear fields are reproduced and the
+/// 2-point Gauss rule integrates the trilinear gradients exactly). Graded octree (roots L/4,
+/// two levels): e_L2 1.57e-2, patch-test e_H1 2.70e-2 (the transition leaves' quadrature).
+#[test]
+fn defaults_converge_and_pass_the_patch_test() {
+    let lme = LmeParams::default();
+    assert_eq!(lme.gamma, hotm::kernel::lme::DEFAULT_GAMMA);
+    let n = hotm::kernel::build::DEFAULT_POINTS_PER_CELL_EDGE;
+    let coarse = run(8, 0, lme, n);
+    let fine = run(16, 0, lme, n);
+    let order = (coarse.2 / fine.2).log2();
+    eprintln!("uniform 8 {coarse:?}\nuniform 16 {fine:?}\nL2 order {order:.2}");
+    assert!(order > 1.9, "L2 order {order}");
+    assert!(fine.2 < 3e-3, "L2 error {}", fine.2);
+    let h1_order = (coarse.3 / fine.3).log2();
+    assert!(h1_order > 0.9, "H1 order {h1_order}");
+    assert!(fine.3 < 3.2e-2, "H1 error {}", fine.3);
+    assert!(
+        coarse.5 < 1e-9 && fine.5 < 1e-9,
+        "patch H1 errors {} {}",
+        coarse.5,
+        fine.5
+    );
+    let graded = run(4, 2, lme, n);
+    eprintln!("graded {graded:?}");
+    assert!(graded.2 < 2e-2, "graded L2 error {}", graded.2);
+    assert!(graded.5 < 3e-2, "graded patch H1 error {}", graded.5);
+}
+
 /// `HOTM_LONG=1 cargo test --release --test lme_conduction -- --nocapture study`
 #[test]
 fn study() {
@@ -275,6 +310,8 @@ fn study() {
         (3.0, 1e-6),
         (4.0, 1e-6),
         (1.5, 1e-6),
+        (5.0, 1e-4),
+        (10.0, (-10.0f64).exp()),
     ] {
         for n in 1..=3 {
             for (cells, levels) in [(8, 0), (16, 0), (2, 2), (4, 2), (8, 2)] {
@@ -293,6 +330,8 @@ fn study() {
 /// With the variationally consistent gradient correction the graded octree passes the patch
 /// test (measured: H1 error 2.1e-2 without, 2.4e-5 with, at tolerance 1e-3; 1.7e-3 at the
 /// suggested tolerance 0.1) and the manufactured-solution H1 error drops from 5.2e-2 to 4.5e-2.
+/// Measured at gamma 1.8 (the correction was built for the wide supports); at the default
+/// gamma 10 the corrected H1 error is 9.0e-2 against 9.5e-2 uncorrected.
 #[test]
 fn corrected_gradients_pass_the_patch_test_on_octrees() {
     let g = box_geometry(4, 2);
@@ -301,6 +340,10 @@ fn corrected_gradients_pass_the_patch_test_on_octrees() {
     };
     let options = BuildOptions {
         gradient_correction: correction,
+        lme: LmeParams {
+            gamma: 1.8,
+            tolerance: 1e-4,
+        },
         ..BuildOptions::default()
     };
     let (disc, _) = build_geometry(&g, &options).expect("build");

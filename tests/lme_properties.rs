@@ -12,6 +12,14 @@ use hotm::kernel::lme::{LmeParams, Scratch, Want};
 use hotm::kernel::points::Geometry;
 use proptest::prelude::*;
 
+/// Wide LME supports (gamma 1.8, about 45 nodes a point: the kernel default until 2026-12-14).
+/// The variationally consistent gradient correction needs supports wider than the default
+/// gamma 10's leaf-only ones (there its node system is singular: CG does not converge).
+const WIDE_SUPPORTS: LmeParams = LmeParams {
+    gamma: 1.8,
+    tolerance: 1e-4,
+};
+
 /// Tolerances, relative to the local spacing h (the Newton stops at |r| <= 1e-12 h).
 const VALUE_TOLERANCE: f64 = 1e-12;
 const REPRODUCTION_TOLERANCE: f64 = 1e-11;
@@ -282,6 +290,7 @@ proptest! {
     fn corrected_gradients_stay_consistent(g in geometry()) {
         let options = BuildOptions {
             gradient_correction: GradientCorrection::VariationallyConsistent { relative_tolerance: 1e-6 },
+            lme: WIDE_SUPPORTS,
             ..BuildOptions::default()
         };
         let (disc, _) = build_geometry(&g, &options).map_err(|e| TestCaseError::fail(e.to_string()))?;
@@ -292,8 +301,8 @@ proptest! {
     fn serial_and_parallel_builds_are_identical(g in geometry()) {
         // With the gradient correction on, so its chunked sums are covered too.
         let correction = GradientCorrection::VariationallyConsistent { relative_tolerance: 1e-6 };
-        let parallel = BuildOptions { parallelism: Parallelism::Rayon, gradient_correction: correction, ..BuildOptions::default() };
-        let serial = BuildOptions { parallelism: Parallelism::Serial, gradient_correction: correction, ..BuildOptions::default() };
+        let parallel = BuildOptions { parallelism: Parallelism::Rayon, gradient_correction: correction, lme: WIDE_SUPPORTS, ..BuildOptions::default() };
+        let serial = BuildOptions { parallelism: Parallelism::Serial, gradient_correction: correction, lme: WIDE_SUPPORTS, ..BuildOptions::default() };
         let (a, _) = build_geometry(&g, &parallel).map_err(|e| TestCaseError::fail(e.to_string()))?;
         let (b, _) = build_geometry(&g, &serial).map_err(|e| TestCaseError::fail(e.to_string()))?;
         for (x, y) in [(&a.point_supports, &b.point_supports), (&a.surface_supports, &b.surface_supports)] {
@@ -309,6 +318,7 @@ proptest! {
 
 /// Interior points approaching a face converge to the face-restricted functions (the weak
 /// Kronecker-delta limit): off-face nodes lose their weight like the distance.
+
 #[test]
 fn interior_points_tend_to_the_face_functions() {
     let g = Geometry {
@@ -491,19 +501,21 @@ fn bad_options_are_errors() {
         };
         assert!(build_geometry(&g, &options).is_err(), "n = {n}");
     }
-    // Large gamma from a plan gets a tolerance that keeps the support wide enough.
-    let options = BuildOptions {
-        lme: LmeParams::for_gamma(4.0),
-        ..default.clone()
+    // Large gamma from a plan gets a tolerance that keeps the support wide enough: a build,
+    // with supports between those of a wide gamma and the default's leaf-only supports.
+    let entries = |lme: LmeParams| {
+        let options = BuildOptions {
+            lme,
+            ..default.clone()
+        };
+        build_geometry(&g, &options)
+            .unwrap()
+            .0
+            .point_supports
+            .node
+            .len()
     };
-    let (disc, _) = build_geometry(&g, &options).unwrap();
-    assert!(
-        disc.point_supports.node.len()
-            < build_geometry(&g, &default)
-                .unwrap()
-                .0
-                .point_supports
-                .node
-                .len()
-    );
+    let gamma_4 = entries(LmeParams::for_gamma(4.0));
+    assert!(gamma_4 < entries(WIDE_SUPPORTS));
+    assert!(gamma_4 > entries(default.lme));
 }

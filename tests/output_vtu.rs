@@ -1000,7 +1000,13 @@ fn mechanical_fields_are_written_on_nodes_and_points() {
         .filter(|a| node_xyz[3 * a + 2] == 0.0)
         .map(|a| u[3 * a + 2])
         .fold(0.0, f64::max);
-    assert_eq!(top_rise, mech["max_surface_rise_m"].as_f64().unwrap());
+    // The same nodes' u_z through two writers: equal to round-off (they differed by one ulp,
+    // 3.7102819200800495e-7 against 3.71028192008005e-7 m, once the default gamma became 10).
+    let summary_rise = mech["max_surface_rise_m"].as_f64().unwrap();
+    assert!(
+        (top_rise - summary_rise).abs() <= 1e-12 * summary_rise.abs(),
+        "VTU {top_rise:e} m, summary {summary_rise:e} m"
+    );
     let dt_max = node_t.iter().fold(0.0f64, |m, t| m.max(t - 300.0));
     let bound = 1.5e-5 * dt_max * 0.3e-3;
     println!("top rise {top_rise:.4e} m, a dT_max H = {bound:.4e} m (dT_max {dt_max:.1} K)");

@@ -564,14 +564,18 @@ fn tait_compression_holds_its_pressure_or_stops_with_a_diagnostic() {
         // Stopped: a numerical diagnostic that names the cause and what to change. Today the
         // LME re-solves under pressure are not volume-consistent and the point set tangles
         // within the first thermal step (docs/mechanics.md); the kernel's tangle check stops
-        // the run instead of reporting the relaxed, wrong pressure.
+        // the run instead of reporting the relaxed, wrong pressure. With the default gamma 10
+        // (leaf-only supports) the re-solve itself fails first: a moved point leaves its
+        // nodes' hull, and that stops the run with the point, the time and the cause.
         Some(3) => {
             assert!(
                 stderr.contains("error[kernel::numerical]: mechanics"),
                 "{stderr}"
             );
             assert!(
-                stderr.contains("moved") || stderr.contains("overlap"),
+                stderr.contains("moved")
+                    || stderr.contains("overlap")
+                    || stderr.contains("outside its nodes' convex hull"),
                 "{stderr}"
             );
             assert!(

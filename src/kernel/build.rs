@@ -25,8 +25,11 @@
 //!
 //! # Defaults, and the measurements behind them
 //!
-//! gamma = 1.8, support tolerance 1e-4 (R = 2.26 h), 2 Gauss points per cell edge, one
-//! transition cell per level, plain Gauss points in transition leaves. Measured on steady
+//! gamma = 10 (`lme::DEFAULT_GAMMA`, chosen on the Eagar-Tsai melt pool: the most accurate and
+//! the cheapest of 1.8-10; the support is the leaf's own nodes), 2 Gauss points per cell edge,
+//! one transition cell per level, plain Gauss points in transition leaves. The table below is
+//! the earlier study at gamma 1.8-4 (`tests/lme_conduction.rs` prints it with gamma 5 and 10
+//! too: at 10 the uniform 16^3 errors are e_L2 2.7e-3, e_H1 3.0e-2, patch exact). Measured on steady
 //! conduction with a manufactured solution and on the linear patch test, uniform grids and
 //! graded octrees (`tests/lme_conduction.rs`; `HOTM_LONG=1` prints the whole table):
 //!

@@ -38,8 +38,16 @@ pub mod correction;
 use crate::kernel::search::KdTree;
 use nalgebra::{SMatrix, SVector};
 
-/// Default locality parameter gamma (beta = gamma / h^2), dimensionless.
-pub const DEFAULT_GAMMA: f64 = 1.8;
+/// Default locality parameter gamma (beta = gamma / h^2), dimensionless. At 10 (with the
+/// support floor of `LmeParams::for_gamma`) a point's support is its own leaf's nodes.
+/// Measured on the Eagar-Tsai recipe (`recipes/verify/eagar-tsai.amr`, `--set gamma=G`, one
+/// thread, 2026-12-14): at 14.2 um, largest L/W/D error 3.54 / 1.85 / 0.44 / 0.24 % for gamma
+/// 1.8 / 3 / 5 / 10, with 31.9 / 6.0 / 1.27 / 0.39 M conduction entries and 57 / 14 / 4.1 /
+/// 1.6 s; at 28 um 16.4 / 9.7 / 4.3 / 3.6 %. Wider supports smear the steep gradient under the
+/// beam (the depth error grows with the support), so 10 is both the most accurate and the
+/// cheapest. On smooth steady conduction gamma 1.8 has the smaller H1 error (1.1e-2 against
+/// 3.0e-2 on a uniform 16^3 grid, `tests/lme_conduction.rs` study); the L2 errors are equal.
+pub const DEFAULT_GAMMA: f64 = 10.0;
 /// Default support tolerance: nodes whose Gaussian prior weight exp(-gamma |d|^2) would be
 /// below this are left out (R = h sqrt(-ln tol / gamma)).
 pub const DEFAULT_TOLERANCE: f64 = 1e-4;
@@ -281,10 +289,7 @@ pub struct LmeParams {
 
 impl Default for LmeParams {
     fn default() -> Self {
-        LmeParams {
-            gamma: DEFAULT_GAMMA,
-            tolerance: DEFAULT_TOLERANCE,
-        }
+        LmeParams::for_gamma(DEFAULT_GAMMA)
     }
 }
 

@@ -121,7 +121,7 @@ pub fn follow_thermal_step(
         time_s: e.time_s,
         step,
         position_m: Some(e.position_m),
-        help: "lower the CFL number or the mass scaling, refine the spacing near the beam, or leave mechanics out".into(),
+        help: "lower the CFL number or the mass scaling, refine the spacing near the beam, or leave mechanics out; points under high pressure whose shape functions are re-solved are a known limit (docs/mechanics.md)".into(),
     }
     };
     mech.ramp_nodal_temperatures(temperature_k, dt_s);

@@ -44,7 +44,7 @@ pub const BYTES_PER_MATRIX_ENTRY: u64 = 72;
 pub const FIXED_BYTES: u64 = 12_000_000;
 /// LME gamma of the kernel when the plan leaves it (`kernel::lme::DEFAULT_GAMMA`; the plan may
 /// not depend on the kernel, so the value is repeated here and checked by a test there).
-pub const KERNEL_DEFAULT_GAMMA: f64 = 1.8;
+pub const KERNEL_DEFAULT_GAMMA: f64 = 10.0;
 
 /// Conduction entries per node row for LME gamma `gamma`: 30 (R / h)^4 with the support radius
 /// R = h sqrt(ln(1e4) / gamma), at least h (see the module doc for the measurements).
@@ -568,9 +568,9 @@ mod tests {
         );
         assert!(refined_nodes > refined, "face nodes on top of the cells");
         let e = estimate(&domain(4e-3, 1e-3), &resolution(2.5e-5, 5e-5, 1e-4), &[seg]);
-        // gamma None: the kernel's 1.8, R = 2.26 h, about 786 entries a row.
+        // gamma None: the kernel's 10, support floor R = h, 30 entries a row.
         let entries = matrix_entries_per_node(KERNEL_DEFAULT_GAMMA);
-        assert!((entries - 786.0).abs() < 2.0, "{entries} entries a row");
+        assert!((entries - 30.0).abs() < 1e-9, "{entries} entries a row");
         let per_node = BYTES_PER_NODE as f64 + BYTES_PER_MATRIX_ENTRY as f64 * entries;
         let expected_bytes = FIXED_BYTES as f64
             + e.nodes as f64 * per_node
