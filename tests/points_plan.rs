@@ -16,6 +16,8 @@ fn phase() -> PhaseProperties {
         poisson: None,
         viscosity_pa_s: None,
         tait: None,
+        yield_stress_pa: None,
+        hardening_pa: None,
     }
 }
 

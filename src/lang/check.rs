@@ -114,7 +114,7 @@ fn check_material(m: &Material, out: &mut Vec<Diagnostic>) {
         }
     }
     for phase in [&m.solid, &m.liquid, &m.gas].into_iter().flatten() {
-        let props: [(&Option<Property>, &str, Sign); 7] = [
+        let props: [(&Option<Property>, &str, Sign); 9] = [
             (&phase.density, "density", Sign::Positive),
             (&phase.conductivity, "conductivity", Sign::Positive),
             (&phase.heat_capacity, "heat capacity", Sign::Positive),
@@ -122,6 +122,8 @@ fn check_material(m: &Material, out: &mut Vec<Diagnostic>) {
             (&phase.young, "Young's modulus", Sign::Positive),
             (&phase.poisson, "Poisson's ratio", Sign::Poisson),
             (&phase.viscosity, "viscosity", Sign::Positive),
+            (&phase.yield_stress, "yield stress", Sign::Positive),
+            (&phase.hardening, "hardening modulus", Sign::NonNegative),
         ];
         for (property, what, sign) in props {
             if let Some(p) = property {
@@ -133,12 +135,49 @@ fn check_material(m: &Material, out: &mut Vec<Diagnostic>) {
             positive(Some(gamma), "the Tait exponent gamma", out);
         }
     }
+    check_plasticity_keys(m, out);
+}
+
+/// `yield_stress` and `hardening` belong to the solid (the fluids carry no shear memory), and
+/// `hardening` means nothing without a yield stress.
+fn check_plasticity_keys(m: &Material, out: &mut Vec<Diagnostic>) {
+    for (phase, block) in [(&m.liquid, "liquid"), (&m.gas, "gas")] {
+        let Some(phase) = phase else { continue };
+        for (property, key) in [(&phase.yield_stress, "yield_stress"), (&phase.hardening, "hardening")] {
+            if let Some(p) = property {
+                out.push(
+                    Diagnostic::error(
+                        Code::UnknownKey,
+                        format!("`{key}` is a solid property, not a {block} one"),
+                        p.span,
+                        format!("`{key}` in the {block} block"),
+                    )
+                    .with_help("move it into the `solid` block: only the solid yields (J2 plasticity)"),
+                );
+            }
+        }
+    }
+    if let Some(solid) = &m.solid {
+        if let (Some(h), None) = (&solid.hardening, &solid.yield_stress) {
+            out.push(
+                Diagnostic::error(
+                    Code::MissingProperty,
+                    "`hardening` needs a `yield_stress` in the same solid block",
+                    h.span,
+                    "hardening without a yield stress",
+                )
+                .with_help("add `yield_stress = table { ... }` (Pa), or remove `hardening` to keep the solid elastic"),
+            );
+        }
+    }
 }
 
 #[derive(Clone, Copy, PartialEq)]
 enum Sign {
     Positive,
     Any,
+    /// Zero or more (a hardening modulus).
+    NonNegative,
     /// Poisson's ratio lies in (-1, 0.5).
     Poisson,
 }
@@ -177,6 +216,12 @@ fn check_property(p: &Property, what: &str, sign: Sign, out: &mut Vec<Diagnostic
                 format!("{what} must be positive"),
                 v.span,
                 format!("{} is not positive", fmt(v.value)),
+            )),
+            Sign::NonNegative if v.value < 0.0 => out.push(Diagnostic::error(
+                Code::NonPositive,
+                format!("{what} must not be negative"),
+                v.span,
+                format!("{} is negative", fmt(v.value)),
             )),
             Sign::Poisson if !(v.value > -1.0 && v.value < 0.5) => out.push(
                 Diagnostic::error(

@@ -2181,6 +2181,8 @@ impl<'w> Lowerer<'w> {
             "poisson",
             "viscosity",
             "tait",
+            "yield_stress",
+            "hardening",
         ];
         let entries = self.entries(block, KEYS, context);
         self.reject_bare(&entries, context);
@@ -2188,7 +2190,7 @@ impl<'w> Lowerer<'w> {
             span: key.span,
             ..PhaseValue::default()
         };
-        let props: [(&str, Dim); 7] = [
+        let props: [(&str, Dim); 9] = [
             ("density", Dim::DENSITY),
             ("conductivity", Dim::CONDUCTIVITY),
             ("heat_capacity", Dim::HEAT_CAPACITY),
@@ -2196,6 +2198,8 @@ impl<'w> Lowerer<'w> {
             ("young", Dim::PRESSURE),
             ("poisson", Dim::NONE),
             ("viscosity", Dim::VISCOSITY),
+            ("yield_stress", Dim::PRESSURE),
+            ("hardening", Dim::PRESSURE),
         ];
         for (name, dim) in props {
             let property = self.property(scope, &entries, name, dim);
@@ -2206,6 +2210,8 @@ impl<'w> Lowerer<'w> {
                 "expansion" => &mut phase.expansion,
                 "young" => &mut phase.young,
                 "poisson" => &mut phase.poisson,
+                "yield_stress" => &mut phase.yield_stress,
+                "hardening" => &mut phase.hardening,
                 _ => &mut phase.viscosity,
             };
             *slot = property;

@@ -60,6 +60,9 @@ pub struct PhaseValue {
     pub young: Option<Property>,
     pub poisson: Option<Property>,
     pub viscosity: Option<Property>,
+    /// Solid yield stress (Pa) and linear hardening modulus (Pa), for J2 plasticity.
+    pub yield_stress: Option<Property>,
+    pub hardening: Option<Property>,
     /// (C in Pa, gamma)
     pub tait: Option<(Sp<f64>, Sp<f64>)>,
     /// Span of the block's name (`solid`), for "missing key" reports.

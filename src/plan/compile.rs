@@ -131,6 +131,8 @@ fn phase(p: &recipe::PhaseValue) -> Option<PhaseProperties> {
             c_pa: c.value,
             gamma: g.value,
         }),
+        yield_stress_pa: p.yield_stress.as_ref().map(table),
+        hardening_pa: p.hardening.as_ref().map(table),
     })
 }
 

@@ -171,6 +171,14 @@ pub struct PhaseProperties {
     pub viscosity_pa_s: Option<Table>,
     /// Murnaghan-Tait equation of state p = (C/gamma) (J^-gamma - 1).
     pub tait: Option<Tait>,
+    /// Initial (0.2 % offset) yield stress of the solid, Pa; None: the solid stays elastic
+    /// (J2 plasticity in `kernel::mechanics::plasticity`).
+    #[serde(default)]
+    pub yield_stress_pa: Option<Table>,
+    /// Linear isotropic hardening modulus H, Pa (yield = sigma_y + H e_p); None: 0, perfectly
+    /// plastic. Used only with `yield_stress_pa`.
+    #[serde(default)]
+    pub hardening_pa: Option<Table>,
 }
 
 /// Murnaghan-Tait constants.

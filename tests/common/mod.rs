@@ -24,6 +24,8 @@ pub fn constant_material(
         poisson: None,
         viscosity_pa_s: None,
         tait: None,
+        yield_stress_pa: None,
+        hardening_pa: None,
     };
     Material {
         id: "test".into(),

@@ -18,6 +18,8 @@ fn phase(rho: f64) -> PhaseProperties {
         poisson: None,
         viscosity_pa_s: None,
         tait: None,
+        yield_stress_pa: None,
+        hardening_pa: None,
     }
 }
 

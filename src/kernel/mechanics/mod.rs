@@ -23,6 +23,7 @@ pub mod conditions;
 pub mod coupling;
 pub mod forces;
 pub mod phase_model;
+pub mod plasticity;
 pub mod points;
 pub mod reconnect;
 pub mod solver;

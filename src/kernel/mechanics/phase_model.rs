@@ -37,6 +37,7 @@
 //! Reference: Fan & Li, IMMI 2019 (eqs 22-23); Simo & Hughes, Computational Inelasticity (1998)
 //! ch. 9 for the b_e update.
 
+use super::plasticity::YieldLaw;
 use super::tensor::{deviator, Mat3};
 use crate::kernel::material::{MaterialError, ThermalMaterial};
 use crate::plan::{Material, PhaseProperties, Table, Tait};
@@ -56,6 +57,9 @@ pub struct PhaseModel {
     young_pa: Table,
     poisson: Table,
     expansion_per_k: Table,
+    /// J2 plasticity of the solid (`plasticity`): sigma_y(T) and H(T), Pa; None: elastic.
+    yield_stress_pa: Option<Table>,
+    hardening_pa: Option<Table>,
     liquid: Fluid,
     gas: Fluid,
     boiling_k: Option<f64>,
@@ -82,6 +86,8 @@ pub struct PhaseState {
     pub tait_gamma: f64,
     /// Fluid viscosity, Pa s.
     pub viscosity_pa_s: f64,
+    /// The solid's yield law at min(T, solidus); None: the solid is elastic.
+    pub yield_law: Option<YieldLaw>,
 }
 
 fn required<'a>(
@@ -161,6 +167,24 @@ impl PhaseModel {
                 what: "thermal expansion must be finite".into(),
             });
         }
+        let yield_stress = material.solid.yield_stress_pa.clone();
+        if let Some(y) = &yield_stress {
+            if y.values.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                return Err(MaterialError::Invalid {
+                    id: id.into(),
+                    what: "the yield stress must be positive".into(),
+                });
+            }
+        }
+        let hardening = material.solid.hardening_pa.clone();
+        if let Some(h) = &hardening {
+            if h.values.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(MaterialError::Invalid {
+                    id: id.into(),
+                    what: "the hardening modulus must be >= 0".into(),
+                });
+            }
+        }
         let liquid = fluid(&material.liquid, id, "liquid")?;
         let gas = match &material.gas {
             Some(g) if g.tait.is_some() => fluid(g, id, "gas")?,
@@ -171,6 +195,8 @@ impl PhaseModel {
             young_pa: young,
             poisson,
             expansion_per_k: expansion,
+            yield_stress_pa: yield_stress,
+            hardening_pa: hardening,
             liquid,
             gas,
             boiling_k: material.boiling_k,
@@ -204,6 +230,10 @@ impl PhaseModel {
             tait_c_pa: fluid.tait.c_pa,
             tait_gamma: fluid.tait.gamma,
             viscosity_pa_s: fluid.viscosity_pa_s.at(t_k),
+            yield_law: self.yield_stress_pa.as_ref().map(|y| YieldLaw {
+                yield_stress_pa: y.at(t_solid),
+                hardening_pa: self.hardening_pa.as_ref().map_or(0.0, |h| h.at(t_solid)),
+            }),
         }
     }
 
@@ -303,6 +333,7 @@ mod tests {
             tait_c_pa: 7e7,
             tait_gamma: 7.0,
             viscosity_pa_s: 7e-3,
+            yield_law: None,
         }
     }
 

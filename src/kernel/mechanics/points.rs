@@ -13,6 +13,7 @@
 //! non-finite value is reported, never clamped.
 
 use super::phase_model::{update_elastic_strain, PhaseModel, PhaseState};
+use super::plasticity::{relax_plastic_strain, return_map};
 use super::tensor::{symmetric, Mat3};
 
 /// One material point's mechanical state.
@@ -48,6 +49,9 @@ pub struct PointState {
     /// uses J_e = J / (J_th s). 1 for material never molten; reset to J / J_th while fully
     /// liquid, so resolidified material starts stress free (`phase_with_reference`).
     pub solid_reference: f64,
+    /// Equivalent plastic strain e_p of the solid (`plasticity`), dimensionless; 0 while the
+    /// material has no yield stress, reset by melting.
+    pub plastic_strain: f64,
 }
 
 impl PointState {
@@ -72,6 +76,7 @@ impl PointState {
             since_solve: Mat3::identity(),
             material,
             solid_reference: 1.0,
+            plastic_strain: 0.0,
         }
     }
 
@@ -84,13 +89,7 @@ impl PointState {
     /// elastic shear memory if the point melted further.
     pub fn refresh_stress(&mut self, model: &PhaseModel) -> Result<PhaseState, String> {
         let phase = self.phase_with_reference(model);
-        self.elastic = update_elastic_strain(
-            &self.elastic,
-            &Mat3::identity(),
-            self.melt_fraction,
-            phase.melt_fraction,
-        );
-        self.melt_fraction = phase.melt_fraction;
+        self.update_solid_memory(&Mat3::identity(), &phase);
         self.stress_pa = phase.stress(self.jacobian, &self.elastic, &self.rate);
         check_finite(&self.stress_pa)?;
         Ok(phase)
@@ -142,13 +141,7 @@ impl PointState {
         self.rate = symmetric(&((f_inc - Mat3::identity()) * mid_inverse)) / dt_s;
         self.since_solve = f_inc * self.since_solve;
         let phase = self.phase_with_reference(model);
-        self.elastic = update_elastic_strain(
-            &self.elastic,
-            &f_inc,
-            self.melt_fraction,
-            phase.melt_fraction,
-        );
-        self.melt_fraction = phase.melt_fraction;
+        self.update_solid_memory(&f_inc, &phase);
         self.stress_pa = phase.stress(self.jacobian, &self.elastic, &self.rate);
         check_finite(&self.stress_pa)?;
         let speed = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt() / dt_s;
@@ -157,6 +150,28 @@ impl PointState {
 }
 
 impl PointState {
+    /// Advance the solid's memory by the increment `f_inc` into `phase`: push b_e forward,
+    /// relax b_e and e_p for melting since the last update, then return b_e to the yield
+    /// surface when the material has a yield stress (`plasticity`; the solid fraction carries
+    /// the plastic solid stress through the mushy range); record the melt fraction.
+    fn update_solid_memory(&mut self, f_inc: &Mat3, phase: &PhaseState) {
+        self.elastic = update_elastic_strain(
+            &self.elastic,
+            f_inc,
+            self.melt_fraction,
+            phase.melt_fraction,
+        );
+        if let Some(law) = &phase.yield_law {
+            self.plastic_strain =
+                relax_plastic_strain(self.plastic_strain, self.melt_fraction, phase.melt_fraction);
+            if phase.melt_fraction < 1.0 {
+                (self.elastic, self.plastic_strain) =
+                    return_map(&self.elastic, phase.shear_pa, law, self.plastic_strain);
+            }
+        }
+        self.melt_fraction = phase.melt_fraction;
+    }
+
     /// The phase state at the point's temperature with the solid's reference volume updated
     /// for melting since the last update (melting relaxes the solid's volumetric reference to
     /// the current state by the melted fraction, as `b_e` in shear; a fully liquid point
