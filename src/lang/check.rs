@@ -143,7 +143,10 @@ fn check_material(m: &Material, out: &mut Vec<Diagnostic>) {
 fn check_plasticity_keys(m: &Material, out: &mut Vec<Diagnostic>) {
     for (phase, block) in [(&m.liquid, "liquid"), (&m.gas, "gas")] {
         let Some(phase) = phase else { continue };
-        for (property, key) in [(&phase.yield_stress, "yield_stress"), (&phase.hardening, "hardening")] {
+        for (property, key) in [
+            (&phase.yield_stress, "yield_stress"),
+            (&phase.hardening, "hardening"),
+        ] {
             if let Some(p) = property {
                 out.push(
                     Diagnostic::error(
@@ -152,7 +155,9 @@ fn check_plasticity_keys(m: &Material, out: &mut Vec<Diagnostic>) {
                         p.span,
                         format!("`{key}` in the {block} block"),
                     )
-                    .with_help("move it into the `solid` block: only the solid yields (J2 plasticity)"),
+                    .with_help(
+                        "move it into the `solid` block: only the solid yields (J2 plasticity)",
+                    ),
                 );
             }
         }

@@ -139,7 +139,11 @@ mod tests {
             let f = yield_function(&b, G, &law(h), e_p);
             let scale = ROOT_TWO_THIRDS * law(h).flow_stress(e_p);
             assert!(f.abs() <= 1e-13 * scale, "f = {f} Pa");
-            assert!((b.determinant() - 1.0).abs() <= 1e-14, "det {}", b.determinant());
+            assert!(
+                (b.determinant() - 1.0).abs() <= 1e-14,
+                "det {}",
+                b.determinant()
+            );
             let n_trial = deviator(&b_trial).normalize();
             let n = deviator(&b).normalize();
             assert!((n - n_trial).norm() <= 1e-13);
