@@ -315,3 +315,87 @@ fn constrained_block_heated_and_cooled_caps_at_yield_and_keeps_a_tensile_residua
     // Cooling unloaded elastically: no further plastic strain.
     assert!((e_p_cold - e_p_hot).abs() <= 1e-3 * e_p_hot);
 }
+
+/// `hotm run` on a small elastic-plastic plate (sigma_y 50 MPa, fixed bottom) heated by a
+/// 60 W beam for 0.1 ms with `fields(vars = [plastic_strain, stress])`: the material-point
+/// file carries the `plastic_strain` array, and the run's largest von Mises stress stays at
+/// the yield stress (the elastic plate of `tests/output_vtu.rs` reaches several hundred MPa;
+/// 10 % margin for the artificial viscosity's rate term that `hotm run` adds, kappa 0.1).
+#[test]
+fn hotm_run_writes_the_plastic_strain_field_and_caps_the_stress() {
+    use hotm::plan::MechanicalFace::Fixed;
+    use hotm::plan::*;
+    let sigma_y = 50e6;
+    let end_s = 0.1e-3;
+    let mut plan = box_plan(
+        [0.0, 0.0, -0.3e-3],
+        [0.6e-3, 0.3e-3, 0.0],
+        50e-6,
+        plastic_material(Table::constant(sigma_y), 0.0, 1.5e-5),
+        faces([Free, Free, Free, Free, Fixed, Free]),
+    );
+    plan.laser = Laser {
+        power_w: 60.0,
+        radius_m: 100e-6,
+        absorptivity: 0.3,
+        profile: Profile::Gaussian,
+    };
+    plan.scan = Scan {
+        segments: vec![Segment {
+            from: [0.2e-3, 0.15e-3, 0.0],
+            to: [0.4e-3, 0.15e-3, 0.0],
+            start_s: 0.0,
+            end_s,
+            power_w: 60.0,
+            laser_on: true,
+        }],
+        end_s,
+        laser_on_length_m: 0.2e-3,
+        region_outlines_m: vec![],
+    };
+    plan.time.end_s = end_s;
+    plan.physics.on = vec![Operator::Conduction, Operator::Laser, Operator::Mechanics];
+    plan.outputs.fields = Some(FieldsOutput {
+        every_s: end_s,
+        vars: vec![FieldVar::PlasticStrain, FieldVar::Stress],
+    });
+    let folder = std::env::temp_dir().join(format!("hotm-plasticity-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&folder);
+    std::fs::create_dir_all(&folder).unwrap();
+    let plan_path = folder.join("plan.json");
+    std::fs::write(&plan_path, serde_json::to_string(&plan).unwrap()).unwrap();
+    let out = folder.join("out");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_hotm"))
+        .arg("run")
+        .arg(&plan_path)
+        .arg("--out")
+        .arg(&out)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "hotm run failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let von_mises = summary["mechanics"]["max_von_mises_pa"].as_f64().unwrap();
+    println!("max von Mises {von_mises:.4e} Pa, sigma_y {sigma_y:.4e} Pa");
+    assert!(von_mises > 0.5 * sigma_y && von_mises < 1.1 * sigma_y);
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(&out).unwrap().flatten() {
+        let name = entry.file_name().to_string_lossy().to_string();
+        if name.starts_with("fields_") && name.ends_with(".vtu") {
+            names.push(name);
+        }
+    }
+    names.sort();
+    let last = std::fs::read(out.join(names.last().expect("a fields file"))).unwrap();
+    let text = String::from_utf8_lossy(&last);
+    assert!(
+        text.contains("Name=\"plastic_strain\""),
+        "no plastic_strain array"
+    );
+    assert!(text.contains("Name=\"von_mises_stress_Pa\""));
+    let _ = std::fs::remove_dir_all(&folder);
+}

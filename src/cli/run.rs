@@ -515,6 +515,7 @@ fn check_field_vars(plan: &Plan, vars: &[FieldVar]) -> Result<(), String> {
             FieldVar::Stress => Some("stress"),
             FieldVar::Pressure => Some("pressure"),
             FieldVar::Young => Some("young"),
+            FieldVar::PlasticStrain => Some("plastic_strain"),
             _ => None,
         })
         .collect();
@@ -560,6 +561,7 @@ impl FieldWriter {
         let von_mises = per_point(|m, p| m.point_von_mises(p));
         let pressure = per_point(|m, p| m.point_pressure(p));
         let young = per_point(|m, p| m.point_young(p));
+        let plastic_strain = per_point(|m, p| m.points[p].plastic_strain);
 
         let mut scalars: Vec<(&str, &[f64])> =
             vec![(names::TEMPERATURE_K, &self.point_temperature)];
@@ -575,6 +577,9 @@ impl FieldWriter {
             }
             if wants(FieldVar::Young) {
                 scalars.push((names::YOUNG_PA, &young));
+            }
+            if wants(FieldVar::PlasticStrain) {
+                scalars.push((names::PLASTIC_STRAIN, &plastic_strain));
             }
         }
         let mut uint8s: Vec<(&str, &[u8])> = Vec::new();

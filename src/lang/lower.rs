@@ -3095,6 +3095,7 @@ impl<'w> Lowerer<'w> {
                                     "stress",
                                     "pressure",
                                     "young",
+                                    "plastic_strain",
                                 ],
                                 "field",
                             ) {

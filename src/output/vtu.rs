@@ -58,6 +58,9 @@ pub mod names {
     pub const PRESSURE_PA: &str = "pressure_Pa";
     /// Young's modulus of the phase blend, Pa, zero in the melt (Float64).
     pub const YOUNG_PA: &str = "young_modulus_Pa";
+    /// Equivalent plastic strain of the solid (J2 plasticity), 1 (Float64; 0 without a yield
+    /// stress, reset by melting).
+    pub const PLASTIC_STRAIN: &str = "plastic_strain";
 }
 
 /// Phase id of a temperature: 0 solid (`T <= solidus`), 1 mushy (`solidus < T < liquidus`),

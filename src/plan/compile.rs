@@ -386,6 +386,7 @@ fn compile_scene(recipe: &Recipe, scene: &Scene, out: &mut Vec<Diagnostic>) -> O
                         "stress" => Some(FieldVar::Stress),
                         "pressure" => Some(FieldVar::Pressure),
                         "young" => Some(FieldVar::Young),
+                        "plastic_strain" => Some(FieldVar::PlasticStrain),
                         _ => None,
                     })
                     .collect::<Vec<_>>();

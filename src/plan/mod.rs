@@ -434,6 +434,8 @@ pub enum FieldVar {
     Stress,
     Pressure,
     Young,
+    /// Equivalent plastic strain of the solid (J2 plasticity), per material point.
+    PlasticStrain,
 }
 
 /// Field snapshots for ParaView.

@@ -65,7 +65,11 @@ pub fn decide(choice: &Choice, facts: &SceneFacts) -> Physics {
         f.vars.iter().any(|v| {
             matches!(
                 v,
-                FieldVar::Displacement | FieldVar::Stress | FieldVar::Pressure | FieldVar::Young
+                FieldVar::Displacement
+                    | FieldVar::Stress
+                    | FieldVar::Pressure
+                    | FieldVar::Young
+                    | FieldVar::PlasticStrain
             )
         })
     });
@@ -146,6 +150,7 @@ pub fn mechanics_reason(plan: &super::Plan) -> Option<String> {
                 FieldVar::Stress => Some("stress"),
                 FieldVar::Pressure => Some("pressure"),
                 FieldVar::Young => Some("young"),
+                FieldVar::PlasticStrain => Some("plastic_strain"),
                 _ => None,
             })
             .collect();
