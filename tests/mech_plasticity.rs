@@ -399,3 +399,17 @@ fn hotm_run_writes_the_plastic_strain_field_and_caps_the_stress() {
     assert!(text.contains("Name=\"von_mises_stress_Pa\""));
     let _ = std::fs::remove_dir_all(&folder);
 }
+
+/// Plans written before plasticity (no `yield_stress_pa` / `hardening_pa` keys) still load,
+/// as an elastic solid (`#[serde(default)]` on the additive fields).
+#[test]
+fn plans_without_the_yield_fields_load_as_elastic() {
+    let mut value = serde_json::to_value(elastic_material(E, NU, 0.0, RHO)).unwrap();
+    let solid = value["solid"].as_object_mut().unwrap();
+    assert!(solid.remove("yield_stress_pa").is_some());
+    assert!(solid.remove("hardening_pa").is_some());
+    let material: Material = serde_json::from_value(value).unwrap();
+    assert_eq!(material.solid.yield_stress_pa, None);
+    let model = PhaseModel::new(&material, T0).unwrap();
+    assert_eq!(model.at(T0).yield_law, None);
+}
