@@ -9,6 +9,8 @@
 //! ```
 //!
 //! One job per file: `tensor` (3x3 helpers), `phase_model` (stress from J, b_e, D and T),
+//! `plasticity` (J2 return map of b_e with a temperature-dependent yield stress and linear
+//! hardening, Simo & Hughes box 9.1; used only when the material has a `yield_stress`),
 //! `conditions` (face conditions, dead loads), `forces` (lumped mass, internal forces),
 //! `points` (material point update: position, dF, F, J, volume, density, stress, push-forward
 //! of the gradients), `reconnect` (support search and LME re-solve at the moved points),
