@@ -22,6 +22,9 @@
 //!   when alpha rises from alpha_0 to alpha_1, `b_e` relaxes towards I by the fraction
 //!   (alpha_1 - alpha_0) / (1 - alpha_0) (so a fully molten point is shear stress free, and it
 //!   resolidifies stress free in shear). Valid for small elastic strains (metals), any rotation.
+//! * With a `yield_stress` table the solid is elastic-plastic: after this update `b_e` is
+//!   returned to the von Mises yield surface (`plasticity`, in `PointState`); `PhaseState`
+//!   carries the yield law at min(T, solidus). Without it the solid is purely elastic.
 //! * Melting also resets the solid's volumetric reference (`PointState::solid_reference`):
 //!   material that melted and resolidifies starts stress free at the liquid's volume and then
 //!   contracts thermally; without it the resolidified track carried GPa tensile stresses
