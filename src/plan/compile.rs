@@ -131,6 +131,8 @@ fn phase(p: &recipe::PhaseValue) -> Option<PhaseProperties> {
             c_pa: c.value,
             gamma: g.value,
         }),
+        yield_stress_pa: p.yield_stress.as_ref().map(table),
+        hardening_pa: p.hardening.as_ref().map(table),
     })
 }
 
@@ -384,6 +386,7 @@ fn compile_scene(recipe: &Recipe, scene: &Scene, out: &mut Vec<Diagnostic>) -> O
                         "stress" => Some(FieldVar::Stress),
                         "pressure" => Some(FieldVar::Pressure),
                         "young" => Some(FieldVar::Young),
+                        "plastic_strain" => Some(FieldVar::PlasticStrain),
                         _ => None,
                     })
                     .collect::<Vec<_>>();
