@@ -69,7 +69,7 @@ fn plan_says_mechanics_is_turned_on_or_off_in_the_recipe() {
         ["mechanics  on: turned on in the recipe (`physics { mechanics = on }`)"],
         "{text}"
     );
-    let off = variant("off", "physics { mechanics = off }", true);
+    let off = variant("off", "physics { mechanics = off }", false);
     let text = plan_text(&off);
     assert_eq!(
         mechanics_lines(&text),
@@ -89,7 +89,37 @@ fn plan_says_why_a_thermal_recipe_leaves_mechanics_out() {
     );
     assert_eq!(
         mechanics_lines(&text),
-        ["left out   mechanics: no mechanical output (displacement, stress, pressure, young) or mechanical boundary condition asked"],
+        ["left out   mechanics: no mechanical output (displacement, stress, pressure, young, surface_height) or mechanical boundary condition asked"],
         "{text}"
     );
+}
+
+/// `hotm check` (and so `hotm plan` and `hotm run`) refuses mechanical outputs while the
+/// recipe turns mechanics off: exit 1, one `amr::physics_conflict` per mechanical field var
+/// (the Tait recipe asks for pressure and displacement), pointing at the var.
+#[test]
+fn check_refuses_mechanical_fields_with_mechanics_off() {
+    let off = variant("off-fields", "physics { mechanics = off }", true);
+    for command in ["check", "plan"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_hotm"))
+            .arg(command)
+            .arg(&off)
+            .output()
+            .expect("hotm runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "hotm {command}:\n{stderr}");
+        assert_eq!(
+            stderr.matches("amr::physics_conflict").count(),
+            2,
+            "hotm {command}:\n{stderr}"
+        );
+        for var in ["pressure", "displacement"] {
+            assert!(
+                stderr.contains(&format!("the field `{var}` needs mechanics")),
+                "{stderr}"
+            );
+        }
+        assert!(stderr.contains("mechanics turned off here"), "{stderr}");
+    }
+    let _ = std::fs::remove_file(off);
 }

@@ -26,6 +26,7 @@ const SNAPSHOTS: &[&str] = &[
     "syntax_unclosed_block",
     "warn_high_absorptivity",
     "set_unit_mismatch",
+    "mechanics_off_with_mechanical_output",
 ];
 
 fn root() -> PathBuf {

@@ -2,7 +2,9 @@
 //! table temperatures, positive physical values, fractions in [0, 1], non-empty scan regions
 //! and positive hatch spacing; and warnings for legal but suspicious input (absorptivity above
 //! 0.9, a spot larger than a quarter of the domain, finest spacing coarser than the spot, a
-//! scan that leaves the domain). Every check reports; none stops the others.
+//! scan that leaves the domain); and mechanical outputs (`fields` displacement, stress,
+//! pressure, young; `surface_height()`) refused when `physics { mechanics = off }`. Every
+//! check reports; none stops the others.
 
 use super::diagnostic::{Code, Diagnostic};
 use super::recipe::*;
@@ -305,6 +307,7 @@ fn check_scene(scene: &Scene, out: &mut Vec<Diagnostic>) {
         boundaries: &scene.boundaries,
         step: &scene.step,
         outputs: &scene.outputs,
+        mechanics_off: scene.mechanics_off,
     };
     check_scene_parts(&parts, out);
 }
@@ -319,6 +322,8 @@ pub struct SceneParts<'a> {
     pub boundaries: &'a [BoundaryValue],
     pub step: &'a StepValue,
     pub outputs: &'a [Sp<OutputValue>],
+    /// The `off` of `physics { mechanics = off }`, when written.
+    pub mechanics_off: Option<Span>,
 }
 
 /// Check whatever parts of a scene are there.
@@ -433,6 +438,51 @@ pub fn check_scene_parts(p: &SceneParts, out: &mut Vec<Diagnostic>) {
                 );
             }
             OutputValue::MeltPool { isotherm_k } => positive(*isotherm_k, "the isotherm", out),
+            _ => {}
+        }
+    }
+    if let Some(off) = p.mechanics_off {
+        check_mechanical_outputs(p.outputs, off, out);
+    }
+}
+
+/// `fields` variables computed by the mechanics (the others come from the heat).
+pub const MECHANICAL_FIELD_VARS: &[&str] = &["displacement", "stress", "pressure", "young"];
+
+/// With `physics { mechanics = off }` (at `off`), every mechanical output is an error: the
+/// run would have nothing to write (`fields` vars in `MECHANICAL_FIELD_VARS`,
+/// `surface_height()`).
+fn check_mechanical_outputs(outputs: &[Sp<OutputValue>], off: Span, out: &mut Vec<Diagnostic>) {
+    let refuse = |span: Span, what: String, label: &str| {
+        Diagnostic::error(
+            Code::PhysicsConflict,
+            format!("{what} needs mechanics, which the recipe turns off"),
+            span,
+            label,
+        )
+        .with_label(off, "mechanics turned off here")
+        .with_help(
+            "remove the mechanical output, or let mechanics run (`physics { mechanics = auto }`)",
+        )
+    };
+    for o in outputs {
+        match &o.value {
+            OutputValue::Fields { vars, .. } => {
+                for v in vars {
+                    if MECHANICAL_FIELD_VARS.contains(&v.value.as_str()) {
+                        out.push(refuse(
+                            v.span,
+                            format!("the field `{}`", v.value),
+                            "a mechanical field",
+                        ));
+                    }
+                }
+            }
+            OutputValue::SurfaceHeight => out.push(refuse(
+                o.span,
+                "`surface_height()`".into(),
+                "a mechanical output",
+            )),
             _ => {}
         }
     }

@@ -45,6 +45,8 @@ pub enum Code {
     HatchSpacing,
     ResolutionOrder,
     MissingProperty,
+    /// An output or condition needs an operator the recipe turned off.
+    PhysicsConflict,
     ScanExpansion,
     ScanFile,
     // Command line.
@@ -91,6 +93,7 @@ impl Code {
         Code::HatchSpacing,
         Code::ResolutionOrder,
         Code::MissingProperty,
+        Code::PhysicsConflict,
         Code::ScanExpansion,
         Code::ScanFile,
         Code::SetUnknown,
@@ -134,6 +137,7 @@ impl Code {
             Code::HatchSpacing => "amr::hatch_spacing",
             Code::ResolutionOrder => "amr::resolution_order",
             Code::MissingProperty => "amr::missing_property",
+            Code::PhysicsConflict => "amr::physics_conflict",
             Code::ScanExpansion => "amr::scan_expansion",
             Code::ScanFile => "amr::scan_file",
             Code::SetUnknown => "amr::set_unknown",

@@ -1563,7 +1563,8 @@ impl<'w> Lowerer<'w> {
                 let scale = if unit.value == "mm" { 1e-3 } else { 1.0 };
                 return self.ornl(scope, &file, file_span, scale, span);
             }
-            "melt_pool" | "cooling_rate" | "probe" | "fields" | "solidification" | "pictures" => {
+            "melt_pool" | "cooling_rate" | "probe" | "fields" | "solidification" | "pictures"
+            | "surface_height" => {
                 self.error(
                     Diagnostic::error(
                         Code::UnknownFunction,
@@ -2403,7 +2404,7 @@ impl<'w> Lowerer<'w> {
                 }
             }
         }
-        let physics = self.lower_physics(scope, &entries);
+        let (physics, mechanics_off) = self.lower_physics(scope, &entries);
         let until = match self.assigned(&entries, "until") {
             Some((expr, _, _)) => self.lower_until(scope, expr),
             None => {
@@ -2450,6 +2451,7 @@ impl<'w> Lowerer<'w> {
                 boundaries: &boundaries,
                 step: &step,
                 outputs: &outputs,
+                mechanics_off,
             };
             let mut found = Vec::new();
             super::check::check_scene_parts(&parts, &mut found);
@@ -2463,6 +2465,7 @@ impl<'w> Lowerer<'w> {
             scan: scan?,
             boundaries,
             physics,
+            mechanics_off,
             until: until?,
             step,
             reference,
@@ -2831,8 +2834,15 @@ impl<'w> Lowerer<'w> {
         })
     }
 
-    fn lower_physics(&mut self, scope: FileId, entries: &[&Entry]) -> PhysicsChoice {
+    /// The physics choice, and the span of `mechanics = off` when written (for the check
+    /// that refuses mechanical outputs without mechanics).
+    fn lower_physics(
+        &mut self,
+        scope: FileId,
+        entries: &[&Entry],
+    ) -> (PhysicsChoice, Option<Span>) {
         let mut choice = PhysicsChoice::default();
+        let mut mechanics_off = None;
         let is_value = matches!(
             self.assigned_silent(entries, "physics"),
             Some(Entry::Assign { .. })
@@ -2842,10 +2852,10 @@ impl<'w> Lowerer<'w> {
         } else if let Some((expr, _, _)) = self.assigned(entries, "physics") {
             let v = self.eval(scope, expr);
             self.want_word(v, &["auto"], "physics choice");
-            return choice;
+            return (choice, None);
         }
         let Some((_, block)) = self.block_entry(entries, "physics") else {
-            return choice;
+            return (choice, None);
         };
         const KEYS: &[&str] = &[
             "convection",
@@ -2890,10 +2900,13 @@ impl<'w> Lowerer<'w> {
                 "radiation" => choice.radiation = switch,
                 "latent_heat" => choice.latent_heat = switch,
                 "phase_tracking" => choice.phase_tracking = switch,
-                _ => choice.mechanics = switch,
+                _ => {
+                    choice.mechanics = switch;
+                    mechanics_off = (switch == Switch::Off).then_some(w.span);
+                }
             }
         }
-        choice
+        (choice, mechanics_off)
     }
 
     fn lower_until(&mut self, scope: FileId, expr: &Expr) -> Option<UntilValue> {
@@ -2942,6 +2955,7 @@ impl<'w> Lowerer<'w> {
             "fields",
             "solidification",
             "pictures",
+            "surface_height",
         ];
         let mut out = Vec::new();
         let mut seen: HashMap<String, Span> = HashMap::new();
@@ -3104,6 +3118,10 @@ impl<'w> Lowerer<'w> {
                 "solidification" => {
                     self.args(scope, &name, args, &[], 0);
                     Some(OutputValue::Solidification)
+                }
+                "surface_height" => {
+                    self.args(scope, &name, args, &[], 0);
+                    Some(OutputValue::SurfaceHeight)
                 }
                 _ => {
                     self.args(scope, &name, args, &[], 0);

@@ -238,6 +238,8 @@ pub enum OutputValue {
     },
     Solidification,
     Pictures,
+    /// `surface_height()`: the top surface's height change along and across the track.
+    SurfaceHeight,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -249,6 +251,8 @@ pub struct Scene {
     pub scan: ScanValue,
     pub boundaries: Vec<BoundaryValue>,
     pub physics: PhysicsChoice,
+    /// Where `physics { mechanics = off }` is written (the `off`), for diagnostics.
+    pub mechanics_off: Option<Span>,
     pub until: UntilValue,
     pub step: StepValue,
     pub reference: Option<Reference>,

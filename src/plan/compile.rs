@@ -399,6 +399,7 @@ fn compile_scene(recipe: &Recipe, scene: &Scene, out: &mut Vec<Diagnostic>) -> O
             }
             OutputValue::Solidification => outputs.solidification = true,
             OutputValue::Pictures => outputs.pictures = true,
+            OutputValue::SurfaceHeight => outputs.surface_height = true,
         }
     }
 

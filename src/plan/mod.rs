@@ -447,6 +447,11 @@ pub struct Outputs {
     pub solidification: bool,
     /// Pictures (PNG): cross-section, top view, probe histories, scan path.
     pub pictures: bool,
+    /// The top surface's height change u_z along and across the measurement track at the end
+    /// of the run (`surface-height.csv`, and `surface-height.png` with `pictures`); needs
+    /// mechanics.
+    #[serde(default)]
+    pub surface_height: bool,
 }
 
 /// Analytic references a recipe may name for comparison.

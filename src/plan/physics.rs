@@ -10,7 +10,7 @@
 //!   pool, cooling rate, solidification or phase/melt-pool field output is asked, or mechanics
 //!   is on (the solid and liquid models differ);
 //! - mechanics: on when a mechanical output (fields `displacement`, `stress`, `pressure`,
-//!   `young`) or a mechanical boundary condition (`mechanics = fixed` or `roller` on a face)
+//!   `young`, or `surface_height()`) or a mechanical boundary condition (`mechanics = fixed` or `roller` on a face)
 //!   is asked.
 
 use super::{Boundaries, FieldVar, LeftOut, Material, Operator, Outputs, Physics};
@@ -61,14 +61,18 @@ pub fn decide(choice: &Choice, facts: &SceneFacts) -> Physics {
         .iter()
         .any(|m| m.latent_heat_fusion_j_per_kg > 0.0);
     let o = facts.outputs;
-    let mechanical_output = o.fields.as_ref().is_some_and(|f| {
-        f.vars.iter().any(|v| {
-            matches!(
-                v,
-                FieldVar::Displacement | FieldVar::Stress | FieldVar::Pressure | FieldVar::Young
-            )
-        })
-    });
+    let mechanical_output = o.surface_height
+        || o.fields.as_ref().is_some_and(|f| {
+            f.vars.iter().any(|v| {
+                matches!(
+                    v,
+                    FieldVar::Displacement
+                        | FieldVar::Stress
+                        | FieldVar::Pressure
+                        | FieldVar::Young
+                )
+            })
+        });
     let phase_output = o.melt_pool.is_some()
         || o.cooling_rate.is_some()
         || o.solidification
@@ -123,7 +127,7 @@ pub fn decide(choice: &Choice, facts: &SceneFacts) -> Physics {
         Operator::Mechanics,
         choice.mechanics,
         mechanics_needed,
-        "no mechanical output (displacement, stress, pressure, young) or mechanical boundary condition asked",
+        "no mechanical output (displacement, stress, pressure, young, surface_height) or mechanical boundary condition asked",
     );
     physics
 }
@@ -152,6 +156,9 @@ pub fn mechanics_reason(plan: &super::Plan) -> Option<String> {
         if !asked.is_empty() {
             reasons.push(format!("the fields ask for {}", asked.join(", ")));
         }
+    }
+    if plan.outputs.surface_height {
+        reasons.push("the surface height output (`surface_height()`)".into());
     }
     // The recipe's face names, in the order of `Boundaries::faces`.
     let names = ["left", "right", "front", "back", "bottom", "top"];
