@@ -1,6 +1,7 @@
 //! `hotm run`: compile a recipe (or read a plan JSON), refuse a scene that would not fit in
 //! memory before allocating it, run the kernel with a progress bar on stderr, then write the
-//! summary (and, with `--out`, the plan, field snapshots and probe histories) atomically.
+//! summary (and, with `--out`, the plan, field snapshots, probe histories and the surface
+//! height) atomically.
 //!
 //! Exit codes: 0 ok, 1 recipe errors or memory refusal, 2 usage errors, 3 numerical failure.
 
@@ -22,6 +23,8 @@ use hotm::output::solidification::{
     ObservedStep, SolidificationRecorder, SolidificationThresholds,
 };
 use hotm::output::summary::Summary;
+use hotm::output::surface_height::{sample_surface_height, write_surface_height_csv, PICTURE_PNG};
+use hotm::output::surface_height_png::draw_surface_height;
 use hotm::output::vtu::{names, phase_id, VtuPiece};
 use hotm::plan::compile::memory;
 use hotm::plan::{FieldVar, Operator, Plan};
@@ -59,6 +62,15 @@ pub fn run(args: &RunArgs) -> u8 {
     if let Err(e) = ProbeHistory::new(&probe_names) {
         eprintln!("error: {e}");
         eprintln!("  help: name probes with letters, digits, `_`, `-` or `.`, each name once");
+        return 1;
+    }
+    // A plan file can ask for the surface height without mechanics (`hotm check` refuses
+    // that in a recipe): there would be no displacement to sample.
+    if plan.outputs.surface_height && !plan.physics.has(Operator::Mechanics) {
+        eprintln!(
+            "error: the plan asks for the surface height but its physics leaves mechanics out"
+        );
+        eprintln!("  help: use `physics = auto` or list `mechanics`, or drop `surface_height()`");
         return 1;
     }
     let limit = match args.max_memory {
@@ -170,6 +182,12 @@ pub fn run(args: &RunArgs) -> u8 {
             return 2;
         }
     };
+    if let (true, Some(out)) = (plan.outputs.surface_height, args.out) {
+        if let Err(e) = write_surface_height(&plan, &results, &disc, &shapes, out) {
+            eprintln!("error: cannot write the surface height: {e}");
+            return 2;
+        }
+    }
     if let (true, Some(out)) = (plan.outputs.pictures, args.out) {
         let snapshot = observer.top_view.as_mut().and_then(|v| v.taken.take());
         let melt_pool_pictures = write_melt_pool_pictures(
@@ -618,6 +636,38 @@ impl FieldWriter {
     }
 }
 
+/// `surface-height.csv` and `surface-height-across.csv` (u_z of the top face at the end of
+/// the run along and across the measurement track, through the shape functions) and, with
+/// `pictures()`, `surface-height.png`.
+fn write_surface_height(
+    plan: &Plan,
+    results: &hotm::kernel::run::RunResults,
+    disc: &Discretization,
+    shapes: &dyn ShapeEvaluator,
+    out: &Path,
+) -> Result<(), String> {
+    let height = sample_surface_height(
+        plan,
+        shapes,
+        disc.nodes.position.len(),
+        &results.displacement_m,
+        results.end_time_s,
+    )
+    .map_err(|e| e.to_string())?;
+    write_surface_height_csv(out, &height).map_err(|e| e.to_string())?;
+    if plan.outputs.pictures {
+        let title = format!(
+            "{}: surface height change at t = {:.3} ms",
+            plan.scene,
+            height.time_s * 1e3
+        );
+        draw_surface_height(&height, &title)
+            .and_then(|c| c.write_png(&out.join(PICTURE_PNG)))
+            .map_err(|e| format!("{PICTURE_PNG}: {e}"))?;
+    }
+    Ok(())
+}
+
 /// `melt-pool-section.png` (peak temperature on the measurement section x = const, with the
 /// isotherm and the measured width and depth) and `melt-pool-top.png` (final temperature on
 /// the surface around the end of the scan), sampled from the nodal fields with the shape
@@ -799,6 +849,19 @@ fn human_summary(s: &Summary) -> String {
         "  energy: absorbed {:.4e} J, stored {:.4e} J, convected {:.3e} J, radiated {:.3e} J, balance error {:.1e}",
         e.absorbed_j, e.stored_j, e.convected_j, e.radiated_j, e.balance_error
     );
+    if let Some(m) = &s.mechanics {
+        let _ = writeln!(
+            out,
+            "  mechanics: {} substeps (mass scaling {:.0}), max surface rise {:.3} um, max von Mises {:.1} MPa, kinetic/internal {:.1e}, mass error {:.1e}, wall {:.2} s",
+            m.substeps,
+            m.mass_scaling_factor,
+            m.max_surface_rise_m * 1e6,
+            m.max_von_mises_pa * 1e-6,
+            m.kinetic_to_internal_ratio,
+            m.mass_error,
+            m.wall_time_s
+        );
+    }
     for w in &s.warnings {
         let _ = writeln!(out, "  warning: {w}");
     }

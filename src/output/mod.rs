@@ -1,4 +1,5 @@
-//! Files a run writes: VTU/PVD snapshots, CSV, PNG pictures (melt pool, scan, process maps),
+//! Files a run writes: VTU/PVD snapshots, CSV, PNG pictures (melt pool, scan, process maps,
+//! surface height),
 //! the JSON summary; all atomic.
 
 pub mod atomic;
@@ -13,4 +14,6 @@ pub mod pvd;
 pub mod scan_png;
 pub mod solidification;
 pub mod summary;
+pub mod surface_height;
+pub mod surface_height_png;
 pub mod vtu;

@@ -87,6 +87,9 @@ pub struct MechanicsSummary {
     pub resolved_points: usize,
     /// |total mass - initial| / initial.
     pub mass_error: f64,
+    /// Wall time spent in the mechanics (set-up and substeps), s; part of `timings`.
+    #[serde(default)]
+    pub wall_time_s: f64,
 }
 
 /// The summary of one run.
@@ -241,6 +244,7 @@ impl Summary {
                 stored_energy_j: m.stored_energy_j,
                 resolved_points: m.resolved_points,
                 mass_error: m.mass_error,
+                wall_time_s: m.wall_time_s,
             }),
         }
     }
@@ -272,6 +276,11 @@ impl Summary {
                 m.kinetic_to_internal_ratio,
             );
             check("mechanics.mass_error", m.mass_error);
+            check("mechanics.wall_time_s", m.wall_time_s);
+            check("mechanics.smallest_substep_s", m.smallest_substep_s);
+            check("mechanics.mass_scaling_factor", m.mass_scaling_factor);
+            check("mechanics.kinetic_energy_J", m.kinetic_energy_j);
+            check("mechanics.stored_energy_J", m.stored_energy_j);
         }
         bad
     }

@@ -101,7 +101,10 @@ pub fn start(
         (Some(params), Some(_)) => Some((&spacing as &(dyn Fn([f64; 3]) -> _ + Sync), params)),
         _ => None,
     };
-    Mechanics::new(plan, disc, reconnect, settings).map_err(invalid)
+    let started = std::time::Instant::now();
+    let mut mech = Mechanics::new(plan, disc, reconnect, settings).map_err(invalid)?;
+    mech.report.wall_time_s += started.elapsed().as_secs_f64();
+    Ok(mech)
 }
 
 /// March the mechanics over an accepted thermal step of `dt_s` with the step's end
@@ -124,11 +127,13 @@ pub fn follow_thermal_step(
         help: "lower the CFL number or the mass scaling, refine the spacing near the beam, or leave mechanics out".into(),
     }
     };
+    let started = std::time::Instant::now();
     mech.ramp_nodal_temperatures(temperature_k, dt_s);
     mech.advance(dt_s).map_err(fail)?;
     // Land exactly on the step's end temperatures (stresses, masses, forces refreshed).
     mech.set_nodal_temperatures(temperature_k).map_err(fail)?;
     check_point_set(mech, step)?;
+    mech.report.wall_time_s += started.elapsed().as_secs_f64();
     if std::env::var("HOTM_DEBUG_MECHANICS").is_ok() {
         eprintln!(
             "mechanics: step {step} t {:.4e} s substeps {} rise {:.3e} m von Mises {:.3e} Pa KE {:.3e} J stored {:.3e} J resolved {}",

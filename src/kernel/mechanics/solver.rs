@@ -61,6 +61,10 @@ pub struct MechanicsReport {
     pub max_von_mises_pa: f64,
     /// |sum m_p - initial| / initial.
     pub mass_error: f64,
+    /// Wall time spent in the mechanics (set-up and every substep, with the reconnections
+    /// and checks of `coupling`), s.
+    #[serde(default)]
+    pub wall_time_s: f64,
 }
 
 /// The mechanical state.
