@@ -9,7 +9,10 @@
 //!
 //! N_a are the run's shape functions at the reference position X (`ShapeEvaluator::values_at`),
 //! u_a the nodal displacements: u_z(X) is the height change of the material surface point that
-//! started at X (a Lagrangian profile), positive upwards. The lines are clipped to the body's
+//! started at X (a Lagrangian profile), positive upwards. X lies exactly on the top face, where
+//! only the face's nodes support it (LME face restriction): the profile interpolates the
+//! top-face nodes with non-negative weights summing to one, so it never exceeds their largest
+//! rise (the summary's `max_surface_rise_m`). The lines are clipped to the body's
 //! top face; a symmetric plan (y >= 0 only) is sampled on its mirror image for y < 0. Without
 //! a moving laser-on segment (a dwell) the "track" is the spot: both lines pass through it,
 //! along x and along y.
@@ -216,8 +219,8 @@ pub fn sample_surface_height(
                 if symmetric {
                     at[1] = at[1].abs();
                 }
-                // Just under the top face, as the melt-pool pictures sample it.
-                at[2] -= 1e-9;
+                // Exactly on the top face: the face's nodes alone support the point (LME
+                // face restriction, `kernel::lme`), so u_z interpolates the surface nodes.
                 if shapes.values_at(at, &mut scratch).is_err() || scratch.is_empty() {
                     continue;
                 }

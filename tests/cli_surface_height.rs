@@ -1,0 +1,164 @@
+//! `hotm run --out DIR` of a tiny mechanics recipe with `surface_height()` and `pictures()`:
+//! the summary's `mechanics` section has every documented field, finite (and the wall time
+//! within the run's); `surface-height.csv` and `surface-height-across.csv` read back with
+//! their columns in m on the lines they claim; the rise under the beam is positive and never
+//! above the summary's `max_surface_rise_m` (the profile interpolates the top-face nodes with
+//! non-negative weights, `output::surface_height`); `surface-height.png` decodes and shows
+//! both profiles. About 2-7 s in release on 2 cores (the mechanics' substeps dominate).
+
+mod common;
+use common::cli::{assert_success, decode_png_file, hotm};
+use std::path::Path;
+
+/// A 0.4 x 0.3 x 0.2 mm IN625 block, 50 um spacing, bottom fixed, one 0.1 mm track at 1 m/s.
+const RECIPE: &str = r#"use materials/in625
+
+scene tiny_surface_height {
+  domain {
+    shape = box(min = (0 mm, 0 mm, -0.2 mm), max = (0.4 mm, 0.3 mm, 0 mm))
+    material = in625
+    temperature = 293 K
+  }
+  resolution { finest = 50 um  coarsest = 50 um  refine_within = 50 um }
+  laser { power = 60 W  radius = 50 um  absorptivity = 0.3 }
+  scan = track(from = (0.15 mm, 0.15 mm), to = (0.25 mm, 0.15 mm), speed = 1 m/s)
+  boundary bottom { mechanics = fixed }
+  until = scan_end
+  output {
+    surface_height()
+    pictures()
+  }
+}
+"#;
+
+/// Rows of a CSV with `header`, every field parsed as a finite f64.
+fn read_csv(path: &Path, header: &str) -> Vec<[f64; 4]> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(header), "{}", path.display());
+    lines
+        .map(|line| {
+            let values: Vec<f64> = line
+                .split(',')
+                .map(|v| v.parse::<f64>().unwrap_or(f64::NAN))
+                .collect();
+            assert_eq!(values.len(), 4, "{line}");
+            assert!(values.iter().all(|v| v.is_finite()), "{line}");
+            [values[0], values[1], values[2], values[3]]
+        })
+        .collect()
+}
+
+#[test]
+fn surface_height_csv_png_and_mechanics_summary() {
+    let folder = std::env::temp_dir().join(format!("hotm-surface-height-{}", std::process::id()));
+    let out_dir = folder.join("out");
+    std::fs::create_dir_all(&folder).unwrap();
+    let recipe = folder.join("tiny.amr");
+    std::fs::write(&recipe, RECIPE).unwrap();
+    let out = hotm()
+        .arg("run")
+        .arg(&recipe)
+        .arg("--out")
+        .arg(&out_dir)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_success(&out);
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mechanics = &summary["mechanics"];
+    let number = |key: &str| {
+        mechanics[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("mechanics.{key} missing or not a number: {mechanics}"))
+    };
+    for key in [
+        "max_surface_rise_m",
+        "max_von_mises_pa",
+        "thermal_steps",
+        "substeps",
+        "smallest_substep_s",
+        "mass_scaling_factor",
+        "kinetic_to_internal_ratio",
+        "kinetic_energy_J",
+        "stored_energy_J",
+        "resolved_points",
+        "mass_error",
+        "wall_time_s",
+    ] {
+        assert!(number(key).is_finite(), "mechanics.{key}");
+    }
+    let wall = summary["wall_time_s"].as_f64().unwrap();
+    let mechanics_wall = number("wall_time_s");
+    println!(
+        "tiny surface height: {} substeps, rise {:.3e} m, von Mises {:.3e} Pa, mechanics {mechanics_wall:.2} s of {wall:.2} s",
+        number("substeps"),
+        number("max_surface_rise_m"),
+        number("max_von_mises_pa")
+    );
+    assert!(
+        mechanics_wall > 0.0 && mechanics_wall <= wall,
+        "{mechanics_wall} of {wall}"
+    );
+    assert!(number("substeps") >= number("thermal_steps"));
+    assert!(number("mass_scaling_factor") >= 1.0);
+    let rise = number("max_surface_rise_m");
+    assert!(rise > 0.0);
+
+    // Along the centreline y = 0.15 mm: distance from the track's start, x = 0.15 mm + d,
+    // reaching 5 spot radii (250 um, clipped to the body's x in [0, 0.4] mm) each way.
+    let along = read_csv(
+        &out_dir.join("surface-height.csv"),
+        "distance_m,x_m,y_m,height_change_m",
+    );
+    assert!(along.len() > 10);
+    for pair in along.windows(2) {
+        assert!(pair[1][0] > pair[0][0], "distances increase");
+    }
+    for [d, x, y, _] in &along {
+        assert!((y - 0.15e-3).abs() < 1e-12 && (x - (0.15e-3 + d)).abs() < 1e-12);
+    }
+    assert!((along[0][1] - 0.0).abs() < 1e-8 && (along[along.len() - 1][1] - 0.4e-3).abs() < 1e-8);
+    // Across at 75 % of the track (x = 0.225 mm): offset from the centreline along +y.
+    let across = read_csv(
+        &out_dir.join("surface-height-across.csv"),
+        "offset_m,x_m,y_m,height_change_m",
+    );
+    assert!(across.len() > 10);
+    for [d, x, y, _] in &across {
+        assert!((x - 0.225e-3).abs() < 1e-12 && (y - (0.15e-3 + d)).abs() < 1e-12);
+    }
+    let highest = along
+        .iter()
+        .chain(&across)
+        .map(|r| r[3])
+        .fold(f64::NEG_INFINITY, f64::max);
+    println!("highest sampled u_z {highest:.3e} m, top-node rise {rise:.3e} m");
+    assert!(highest > 0.0, "the heated surface rises");
+    assert!(
+        highest <= rise * (1.0 + 1e-12),
+        "{highest} above the nodes' {rise}"
+    );
+
+    let (width, height, rgb) = decode_png_file(&out_dir.join("surface-height.png"));
+    assert!(width >= hotm::output::surface_height_png::MIN_WIDTH_PX);
+    assert_eq!(height, hotm::output::surface_height_png::HEIGHT_PX);
+    for colour in [
+        hotm::output::surface_height_png::ALONG_COLOUR,
+        hotm::output::surface_height_png::ACROSS_COLOUR,
+    ] {
+        let count = rgb
+            .chunks(3)
+            .filter(|p| p == &[colour.0, colour.1, colour.2])
+            .count();
+        // The legend swatch alone is about 28 x 3 pixels: the curve adds hundreds.
+        assert!(count > 300, "colour {colour:?}: {count} pixels");
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    std::fs::remove_dir_all(&folder).unwrap();
+}
