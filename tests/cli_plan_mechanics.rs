@@ -1,6 +1,8 @@
 //! `hotm plan` says whether mechanics is on and why (`plan::physics::mechanics_reason`), or
-//! why it is left out: for a recipe asking mechanical fields and fixing faces, for one that
-//! turns it on by hand, for one that turns it off, and for a thermal-only recipe.
+//! why it is left out: for a recipe asking mechanical fields and fixing faces, for one asking
+//! the surface height, for one that turns it on by hand, for one that turns it off, and for a
+//! thermal-only recipe; and `hotm check`/`hotm plan` refuse mechanical outputs with mechanics
+//! turned off.
 
 use std::process::Command;
 
@@ -78,6 +80,18 @@ fn plan_says_mechanics_is_turned_on_or_off_in_the_recipe() {
     );
     let _ = std::fs::remove_file(on);
     let _ = std::fs::remove_file(off);
+}
+
+#[test]
+fn plan_says_mechanics_is_on_for_the_surface_height() {
+    let path = variant("surface-height", "output { surface_height() }", false);
+    let text = plan_text(&path);
+    assert_eq!(
+        mechanics_lines(&text),
+        ["mechanics  on: the surface height output (`surface_height()`)"],
+        "{text}"
+    );
+    let _ = std::fs::remove_file(path);
 }
 
 #[test]

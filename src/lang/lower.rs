@@ -1211,7 +1211,14 @@ impl<'w> Lowerer<'w> {
                     None => {
                         let help = did_you_mean_help(&name.name, params.iter().copied())
                             .unwrap_or_else(|| {
-                                format!("`{}` takes: {}", function.name, params.join(", "))
+                                if params.is_empty() {
+                                    format!(
+                                        "`{}` takes no arguments: `{}()`",
+                                        function.name, function.name
+                                    )
+                                } else {
+                                    format!("`{}` takes: {}", function.name, params.join(", "))
+                                }
                             });
                         self.error(
                             Diagnostic::error(

@@ -10,10 +10,10 @@ use super::surface_height::{HeightProfile, SurfaceHeight};
 
 /// Picture height, pixels (the width grows with the legend).
 pub const HEIGHT_PX: u32 = 900;
-pub const MIN_WIDTH_PX: u32 = 960;
+pub const MIN_WIDTH_PX: u32 = 1100;
 /// Plot areas (left, top, right, bottom), pixels: along the track above, across below.
-pub const ALONG_BOX_PX: [f64; 4] = [130.0, 80.0, 660.0, 400.0];
-pub const ACROSS_BOX_PX: [f64; 4] = [130.0, 520.0, 660.0, 840.0];
+pub const ALONG_BOX_PX: [f64; 4] = [130.0, 80.0, 780.0, 400.0];
+pub const ACROSS_BOX_PX: [f64; 4] = [130.0, 520.0, 780.0, 840.0];
 
 pub const ALONG_COLOUR: Rgb = Rgb(0, 114, 178);
 pub const ACROSS_COLOUR: Rgb = Rgb(213, 94, 0);
@@ -61,17 +61,17 @@ pub fn draw_surface_height(height: &SurfaceHeight, title: &str) -> Result<Canvas
     let y_range = (lo - pad, hi + pad);
 
     let station_label = format!(
-        "across station ({:.0} % of the track)",
+        "across station, {:.0} % (dashed)",
         100.0 * super::surface_height::ACROSS_STATION_FRACTION
     );
     let along_entries = [
         (ALONG_COLOUR, "u_z on the track centreline"),
-        (MARK_COLOUR, "track start and end"),
+        (MARK_COLOUR, "track start, end (dashed)"),
     ];
     let across_title = "u_z across the track";
     let across_entries = [
         (ACROSS_COLOUR, across_title),
-        (MARK_COLOUR, "track centreline"),
+        (MARK_COLOUR, "centreline (dashed)"),
     ];
     let widest = along_entries
         .iter()
