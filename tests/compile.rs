@@ -167,7 +167,10 @@ fn physics_auto_rule() {
         plan.outputs.fields.as_ref().map(|f| f.vars.clone()),
         Some(vec![FieldVar::Temperature, FieldVar::Stress])
     );
-    let forced = format!("{fields}\n  physics {{ mechanics = off  radiation = on }}");
+    // Forcing wins both ways; mechanics off leaves a fixed face unused...
+    let forced = format!(
+        "{TRACK}\n  boundary bottom {{ mechanics = fixed }}\n  physics {{ mechanics = off  radiation = on }}"
+    );
     let plan = plan_of(&recipe(&forced, "2.5e5 J/kg"), &[]);
     assert!(!plan.physics.has(Operator::Mechanics) && plan.physics.has(Operator::Radiation));
     assert!(plan
@@ -175,6 +178,23 @@ fn physics_auto_rule() {
         .left_out
         .iter()
         .any(|l| l.operator == Operator::Mechanics && l.reason.contains("turned off")));
+    // ... but a mechanical output with mechanics off is an error, not a silent omission.
+    let refused = format!("{fields}\n  physics {{ mechanics = off }}");
+    let loaded = hotm::load_text(
+        &MemoryWorld::new(),
+        "t.amr",
+        &recipe(&refused, "2.5e5 J/kg"),
+        &[],
+    );
+    let (plan, diagnostics) = hotm::compile(&loaded, None);
+    assert!(plan.is_none());
+    let codes: Vec<hotm::Code> = loaded
+        .diagnostics
+        .iter()
+        .chain(&diagnostics)
+        .map(|d| d.code)
+        .collect();
+    assert_eq!(codes, vec![hotm::Code::PhysicsConflict]);
 }
 
 #[test]
