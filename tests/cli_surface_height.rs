@@ -162,3 +162,49 @@ fn surface_height_csv_png_and_mechanics_summary() {
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
     std::fs::remove_dir_all(&folder).unwrap();
 }
+
+/// A plan file (which `hotm check` never sees) asking for the surface height with mechanics
+/// left out is refused by `hotm run` before the build: exit 1, no output files.
+#[test]
+fn run_refuses_a_plan_asking_the_surface_height_without_mechanics() {
+    let folder = std::env::temp_dir().join(format!("hotm-surface-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&folder).unwrap();
+    let recipe = folder.join("thermal.amr");
+    // The tiny recipe without mechanics: no fixed face, no mechanical output.
+    let thermal = RECIPE
+        .replace("  boundary bottom { mechanics = fixed }\n", "")
+        .replace("    surface_height()\n", "");
+    std::fs::write(&recipe, thermal).unwrap();
+    let planned = hotm()
+        .arg("plan")
+        .arg(&recipe)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_success(&planned);
+    let mut plan: serde_json::Value = serde_json::from_slice(&planned.stdout).unwrap();
+    assert!(plan["physics"]["on"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|op| op != "mechanics"));
+    plan["outputs"]["surface_height"] = serde_json::Value::Bool(true);
+    let plan_path = folder.join("plan.json");
+    std::fs::write(&plan_path, serde_json::to_vec(&plan).unwrap()).unwrap();
+    let out_dir = folder.join("out");
+    let out = hotm()
+        .arg("run")
+        .arg(&plan_path)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("surface height") && stderr.contains("mechanics"),
+        "{stderr}"
+    );
+    assert!(!out_dir.join("summary.json").exists());
+    std::fs::remove_dir_all(&folder).unwrap();
+}
