@@ -4,7 +4,7 @@
 //! their columns in m on the lines they claim; the rise under the beam is positive and never
 //! above the summary's `max_surface_rise_m` (the profile interpolates the top-face nodes with
 //! non-negative weights, `output::surface_height`); `surface-height.png` decodes and shows
-//! both profiles. About 2-7 s in release on 2 cores (the mechanics' substeps dominate).
+//! both profiles. 1.3-1.6 s in release on 2 loaded cores (the mechanics' substeps are 85 %).
 
 mod common;
 use common::cli::{assert_success, decode_png_file, hotm};
