@@ -1,9 +1,10 @@
 //! The mechanics inside `kernel::run` (staggered with heat) on a small heated plate, and the
 //! diagnostics of a failing point:
 //! * with mechanics on, the run completes, reports the mechanics (substeps, mass scaling,
-//!   energies, surface rise > 0 under heating, mass conserved to round-off), and the heat
-//!   result is bit-identical to the same plan without mechanics (heat runs on the reference
-//!   configuration: the coupling is one way, see `mechanics::coupling`);
+//!   energies, surface rise > 0 under heating, mass conserved to round-off), and with heat
+//!   kept on the reference configuration (one way, `heat_on_current_configuration = false`)
+//!   the heat result is bit-identical to the same plan without mechanics (the two-way
+//!   coupling is tested in `tests/mech_coupling.rs`);
 //! * an inverted point is an error naming the point, its position, the time and the cause.
 
 mod mech_common;
@@ -52,10 +53,11 @@ fn heated_plate(mechanics: bool) -> Plan {
 
 #[test]
 fn staggered_run_reports_mechanics_and_keeps_heat_identical() {
-    let options = RunOptions {
+    let mut options = RunOptions {
         discretization: DiscretizationChoice::Lme,
         ..Default::default()
     };
+    options.mechanics.heat_on_current_configuration = false;
     let with = run(&heated_plate(true), &options, &mut NoObserver).expect("run with mechanics");
     let without = run(&heated_plate(false), &options, &mut NoObserver).expect("thermal run");
     let m = with.mechanics.as_ref().expect("mechanics report");

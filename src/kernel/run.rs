@@ -2,9 +2,11 @@
 //! marches the implicit heat equation (`heat`) under the boundary fluxes (`flux`) with the
 //! time control of `stepper`, lets an observer sample every accepted step, measures the melt
 //! pool, cooling rate and peak temperature (`crate::measure`) and closes the energy ledger.
-//! Heat only: positions are fixed, so shape functions are computed once. The plan's physics
-//! list is honoured: conduction always runs; the laser, convection, radiation and latent heat
-//! only when listed (mechanics and phase tracking are not this module's).
+//! Without mechanics positions are fixed, so shape functions are computed once. The plan's
+//! physics list is honoured: conduction always runs; the laser, convection, radiation and
+//! latent heat only when listed; mechanics (`mechanics::coupling`) marches after each accepted
+//! thermal step and hands the moved body back to heat (two-way), and the melt pool is then
+//! measured on the moved body (`measure::deformed`).
 
 // Negated comparisons (`!(x > 0.0)`) are deliberate: they also reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -20,10 +22,11 @@ use super::heat::parallel::Parallelism;
 use super::material::{MaterialError, ThermalMaterial};
 use super::stepper::{Rejection, StepController};
 use crate::measure::cooling_rate::cooling_rate;
+use crate::measure::deformed::Motion;
 use crate::measure::energy::EnergyLedger;
 use crate::measure::line::FieldProbe;
 use crate::measure::melt_pool::{
-    measurement_track, section_width_depth, CentrelineSampling, MeltPool, Track,
+    measurement_track, section_extent, CentrelineSampling, MeltPool, Track,
 };
 use crate::measure::section::SectionProbes;
 use crate::plan::{Operator, Plan};
@@ -190,6 +193,13 @@ pub struct RunResults {
     /// Final nodal displacements, m (empty without mechanics).
     #[serde(default)]
     pub displacement_m: Vec<[f64; 3]>,
+    /// With mechanics, `melt_pool` is measured on the moved body (`measure::deformed`); this
+    /// is the same pool measured on the reference configuration (None without mechanics).
+    #[serde(default)]
+    pub melt_pool_reference: Option<MeltPool>,
+    /// The cost of the two-way coupling (None unless heat ran on the moved body).
+    #[serde(default)]
+    pub coupling: Option<super::mechanics::coupling::CouplingReport>,
 }
 
 /// A failure of the kernel: what failed, where, when and what to try.
@@ -457,7 +467,7 @@ fn time_loop(
         par,
         options.newton,
     );
-    let laser = Laser::new(plan, disc);
+    let mut laser = Laser::new(plan, disc);
     let mut control = StepController::new(plan);
     let theta = options.theta;
     let symmetry_factor = if plan.domain.symmetric_about_y0 {
@@ -505,7 +515,7 @@ fn time_loop(
     let (step_m, reach_m, top_z) = (sampling.step_m, sampling.reach_m, sampling.top_z_m);
     let (lo, hi) = plan.domain.shape.bounds();
     let measure_time = track.map(|tr| tr.end_s.min(plan.time.end_s));
-    let mut in_situ: Option<(f64, Option<f64>, f64)> = None; // (length, cooling rate, time)
+    let mut in_situ: Option<InSitu> = None;
                                                              // Peak temperatures of the interpolated field on the width/depth section.
     let mut section = match (isotherm, track) {
         (Some(_), Some(tr)) => {
@@ -559,6 +569,12 @@ fn time_loop(
     } else {
         None
     };
+    let mut two_way = match &mechanics {
+        Some(_) if options.mechanics.heat_on_current_configuration => {
+            Some(super::mechanics::coupling::TwoWay::new(disc)?)
+        }
+        _ => None,
+    };
     let setup_s = setup_start.elapsed().as_secs_f64();
 
     observer.on_step(&StepView {
@@ -592,7 +608,15 @@ fn time_loop(
             }
             energy_in.iter_mut().for_each(|e| *e = 0.0);
             let deposit = if laser_on {
-                laser.deposit(disc, &plan.scan, t, t + dt, &mut energy_in, &mut weights)
+                // The solver's body: the moved one with two-way mechanics.
+                laser.deposit(
+                    &solver.disc,
+                    &plan.scan,
+                    t,
+                    t + dt,
+                    &mut energy_in,
+                    &mut weights,
+                )
             } else {
                 Default::default()
             };
@@ -698,6 +722,23 @@ fn time_loop(
                     dt,
                     counts.steps,
                 )?;
+                if let Some(coupling) = two_way.as_mut() {
+                    super::mechanics::coupling::hand_to_heat(
+                        mech,
+                        coupling,
+                        disc,
+                        &mut solver,
+                        &mut laser,
+                    );
+                    // The next step runs on the new configuration from its start: F(T^n)
+                    // (and the losses of the ledger's (1 - theta) part) on it too.
+                    if theta < 1.0 {
+                        let (convected_w, radiated_w) =
+                            solver.flux(&temperature, &mut flux_old);
+                        losses_old.0 = convected_w;
+                        losses_old.1 = radiated_w;
+                    }
+                }
             }
             control.accepted(
                 dt,
@@ -735,6 +776,7 @@ fn time_loop(
                     t,
                     iso,
                     &sampling,
+                    mechanics.as_ref().map(|m| m.displacement_m.as_slice()),
                 ));
             }
         }
@@ -744,15 +786,21 @@ fn time_loop(
     let measure_start = Instant::now();
     ledger.stored_j = enthalpy_old.iter().sum::<f64>() - enthalpy_initial;
     let ledger = ledger.scaled(symmetry_factor);
-    let melt_pool = match (isotherm, track) {
+    let final_motion = mechanics.as_ref().map(|m| m.displacement_m.as_slice());
+    let (melt_pool, melt_pool_reference) = match (isotherm, track) {
         (Some(iso), Some(_)) => {
-            let (length, _, at) = in_situ.unwrap_or((0.0, None, t));
+            let measured = in_situ.unwrap_or(InSitu {
+                length_m: 0.0,
+                current_length_m: Some(0.0),
+                cooling_rate_k_per_s: None,
+                time_s: t,
+            });
             let probes = section
                 .as_ref()
                 .expect("section probes exist with a track and an isotherm");
             let sym = plan.domain.symmetric_about_y0;
             let mut probe = FieldProbe::new(probes, &probes.peak_k);
-            let (mut width, mut depth) = section_width_depth(
+            let mut extent = section_extent(
                 &mut probe,
                 probes.centre_m,
                 probes.normal,
@@ -764,9 +812,11 @@ fn time_loop(
             // A pool reaching the probe grid's edge: fall back to the interpolated nodal peaks.
             let y_max = probes.lateral_m.last().copied().unwrap_or(0.0);
             let d_max = probes.depth_m.last().copied().unwrap_or(0.0);
-            if width >= (if sym { 2.0 } else { 1.0 }) * y_max * 0.999 || depth >= d_max * 0.999 {
+            if extent.width_m >= (if sym { 2.0 } else { 1.0 }) * y_max * 0.999
+                || extent.depth_m >= d_max * 0.999
+            {
                 let mut nodal = FieldProbe::new(shapes, &peak);
-                (width, depth) = section_width_depth(
+                extent = section_extent(
                     &mut nodal,
                     probes.centre_m,
                     probes.normal,
@@ -776,19 +826,55 @@ fn time_loop(
                     sym,
                 );
             }
-            let section = probes.centre_m;
-            Some(MeltPool {
-                length_m: length,
-                width_m: width,
-                depth_m: depth,
+            let reference = MeltPool {
+                length_m: measured.length_m,
+                width_m: extent.width_m,
+                depth_m: extent.depth_m,
                 isotherm_k: iso,
-                length_time_s: at,
-                section_m: section,
-            })
+                length_time_s: measured.time_s,
+                section_m: probes.centre_m,
+            };
+            match final_motion {
+                None => (Some(reference), None),
+                Some(displacement) => {
+                    let mut motion = Motion::new(shapes, displacement);
+                    let (width_m, depth_m) = motion.section_m(&extent, probes.normal, sym);
+                    let current = MeltPool {
+                        length_m: measured.current_length_m.unwrap_or(measured.length_m),
+                        width_m,
+                        depth_m,
+                        ..reference
+                    };
+                    (Some(current), Some(reference))
+                }
+            }
         }
-        _ => None,
+        _ => (None, None),
     };
-    let cooling = in_situ.and_then(|m| m.1);
+    if std::env::var("HOTM_DEBUG_MECHANICS").is_ok() {
+        if let (Some(current), Some(reference)) = (&melt_pool, &melt_pool_reference) {
+            eprintln!(
+                "melt pool on the moved body: L {:.3} W {:.3} D {:.3} um; on the reference: L {:.3} W {:.3} D {:.3} um",
+                current.length_m * 1e6,
+                current.width_m * 1e6,
+                current.depth_m * 1e6,
+                reference.length_m * 1e6,
+                reference.width_m * 1e6,
+                reference.depth_m * 1e6
+            );
+        }
+        if let Some(c) = &two_way {
+            eprintln!(
+                "coupling: {} configuration updates ({} pattern rebuilds) {:.3} s; conduction assembly {} times {:.3} s",
+                c.report.configuration_updates,
+                c.report.pattern_rebuilds,
+                c.report.update_s,
+                solver.conduction.assemblies,
+                solver.conduction.assembly_s
+            );
+        }
+    }
+    let cooling = in_situ.and_then(|m| m.cooling_rate_k_per_s);
     let peak_temperature_k = peak.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     counts.matrix_entries = solver.conduction.stored_entries();
     let measure_s = measure_start.elapsed().as_secs_f64();
@@ -823,6 +909,12 @@ fn time_loop(
             .map(|m| m.displacement_m.clone())
             .unwrap_or_default(),
         mechanics: mechanics.as_mut().map(|m| m.finish_report()),
+        melt_pool_reference,
+        coupling: two_way.map(|c| super::mechanics::coupling::CouplingReport {
+            assembly_s: solver.conduction.assembly_s,
+            assemblies: solver.conduction.assemblies,
+            ..c.report
+        }),
     })
 }
 
@@ -909,8 +1001,20 @@ fn update_peaks(
     });
 }
 
+/// The in-situ measurement: pool length on the reference configuration and, with mechanics,
+/// on the moved body (m), cooling rate (K/s), time (s).
+#[derive(Clone, Copy, Debug)]
+struct InSitu {
+    length_m: f64,
+    current_length_m: Option<f64>,
+    cooling_rate_k_per_s: Option<f64>,
+    time_s: f64,
+}
+
 /// Pool length and cooling rate from the instantaneous field with the beam at the track's
-/// position for time `t_s`.
+/// position for time `t_s`; with nodal displacements `displacement_m` (mechanics), the length
+/// on the moved body too (`measure::deformed`).
+#[allow(clippy::too_many_arguments)]
 fn measure_in_situ(
     plan: &Plan,
     shapes: &dyn ShapeEvaluator,
@@ -919,10 +1023,11 @@ fn measure_in_situ(
     t_s: f64,
     isotherm_k: f64,
     sampling: &CentrelineSampling,
-) -> (f64, Option<f64>, f64) {
+    displacement_m: Option<&[[f64; 3]]>,
+) -> InSitu {
     let beam = sampling.beam_at(plan, track, t_s);
     let mut probe = FieldProbe::new(shapes, temperature);
-    let (length, _rear, _front, hottest) =
+    let (length, rear, front, hottest) =
         sampling.extent_at(plan, &mut probe, track, t_s, isotherm_k);
     let (top_z, step_m, reach_m) = (sampling.top_z_m, sampling.step_m, sampling.reach_m);
     let rate = plan.outputs.cooling_rate.as_ref().and_then(|c| {
@@ -938,5 +1043,23 @@ fn measure_in_situ(
             reach_m,
         )
     });
-    (length, rate, t_s)
+    let current_length_m = displacement_m.map(|u| {
+        if length <= 0.0 {
+            return 0.0;
+        }
+        let on_line = |s: f64| {
+            [
+                beam[0] + s * track.direction[0],
+                beam[1] + s * track.direction[1],
+                top_z,
+            ]
+        };
+        Motion::new(shapes, u).length_m(on_line(rear), on_line(front), track.direction)
+    });
+    InSitu {
+        length_m: length,
+        current_length_m,
+        cooling_rate_k_per_s: rate,
+        time_s: t_s,
+    }
 }

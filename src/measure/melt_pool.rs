@@ -191,26 +191,69 @@ pub fn section_width_depth(
     reach_m: f64,
     symmetric: bool,
 ) -> (f64, f64) {
+    let e = section_extent(
+        probe, centre_m, normal, isotherm_k, step_m, reach_m, symmetric,
+    );
+    (e.width_m, e.depth_m)
+}
+
+/// Width and depth on a section with the points that bound them (`section_extent`), m.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SectionExtent {
+    pub width_m: f64,
+    pub depth_m: f64,
+    /// The isotherm's two lateral ends at the widest depth (for a symmetric body: the point
+    /// on the symmetry plane at that depth, then the lateral end).
+    pub width_ends_m: [[f64; 3]; 2],
+    /// The surface point above the deepest point, then the deepest point.
+    pub depth_ends_m: [[f64; 3]; 2],
+}
+
+/// `section_width_depth` with the points that bound the width and the depth, so they can be
+/// followed to the moved body (`measure::deformed`). Zero extents for a section not at or
+/// above the isotherm (the points are then the centre).
+pub fn section_extent(
+    probe: &mut FieldProbe,
+    centre_m: [f64; 3],
+    normal: [f64; 3],
+    isotherm_k: f64,
+    step_m: f64,
+    reach_m: f64,
+    symmetric: bool,
+) -> SectionExtent {
     let down = [0.0, 0.0, -1.0];
     let max_steps = (reach_m / step_m).ceil() as usize + 1;
     let offset = |c: [f64; 3], dir: [f64; 3], s: f64| {
         [c[0] + s * dir[0], c[1] + s * dir[1], c[2] + s * dir[2]]
     };
+    let none = SectionExtent {
+        width_ends_m: [centre_m; 2],
+        depth_ends_m: [centre_m; 2],
+        ..Default::default()
+    };
     match probe.at(centre_m) {
         Some(v) if v >= isotherm_k => {}
-        _ => return (0.0, 0.0),
+        _ => return none,
     }
-    // Lateral extent at depth z below the surface.
-    let width_at = |p: &mut FieldProbe, z: f64| -> f64 {
+    // Lateral ends (minus, plus) at depth z below the surface, as offsets along `normal`.
+    let ends_at = |p: &mut FieldProbe, z: f64| -> Option<(f64, f64)> {
         let c = offset(centre_m, down, z);
         if !p.at(c).is_some_and(|v| v >= isotherm_k) {
-            return 0.0;
+            return None;
         }
         let plus = p.crossing(c, normal, 0.0, step_m, isotherm_k, max_steps);
-        if symmetric {
-            2.0 * plus
+        let minus = if symmetric {
+            0.0
         } else {
-            plus - p.crossing(c, normal, 0.0, -step_m, isotherm_k, max_steps)
+            p.crossing(c, normal, 0.0, -step_m, isotherm_k, max_steps)
+        };
+        Some((minus, plus))
+    };
+    let width_at = |p: &mut FieldProbe, z: f64| -> f64 {
+        match ends_at(p, z) {
+            None => 0.0,
+            Some((_, plus)) if symmetric => 2.0 * plus,
+            Some((minus, plus)) => plus - minus,
         }
     };
     // Depth at lateral offset y.
@@ -222,24 +265,40 @@ pub fn section_width_depth(
         p.crossing(c, down, 0.0, step_m, isotherm_k, max_steps)
     };
     let centre_depth = depth_at(probe, 0.0);
-    let width = maximise(probe, &width_at, 0.0, centre_depth, step_m);
+    let (width, widest_z) = maximise(probe, &width_at, 0.0, centre_depth, step_m);
     let half = if symmetric { 0.5 * width } else { width };
     let lo = if symmetric { 0.0 } else { -half };
-    let depth = maximise(probe, &depth_at, lo, half, step_m).max(centre_depth);
-    (width, depth)
+    let (deepest, deepest_y) = maximise(probe, &depth_at, lo, half, step_m);
+    let (depth, depth_y) = if deepest >= centre_depth {
+        (deepest, deepest_y)
+    } else {
+        (centre_depth, 0.0)
+    };
+    let widest = offset(centre_m, down, widest_z);
+    let (minus, plus) = ends_at(probe, widest_z).unwrap_or((0.0, 0.0));
+    let top = offset(centre_m, normal, depth_y);
+    SectionExtent {
+        width_m: width,
+        depth_m: depth,
+        width_ends_m: [
+            offset(widest, normal, minus),
+            offset(widest, normal, plus),
+        ],
+        depth_ends_m: [top, offset(top, down, depth)],
+    }
 }
 
-/// Maximum of `f` over [lo, hi]: samples at `step`, then golden-section refinement around the
-/// best sample.
+/// Maximum of `f` over [lo, hi] and where it is: samples at `step`, then golden-section
+/// refinement around the best sample.
 fn maximise(
     probe: &mut FieldProbe,
     f: &dyn Fn(&mut FieldProbe, f64) -> f64,
     lo: f64,
     hi: f64,
     step: f64,
-) -> f64 {
+) -> (f64, f64) {
     if hi <= lo {
-        return f(probe, lo);
+        return (f(probe, lo), lo);
     }
     let n = ((hi - lo) / step).ceil().max(1.0) as usize;
     let h = (hi - lo) / n as f64;
@@ -274,5 +333,13 @@ fn maximise(
             fd = f(probe, d);
         }
     }
-    best.0.max(fc).max(fd)
+    // The same value as best.0.max(fc).max(fd) (all finite), with its argument.
+    let mut out = best;
+    if fc > out.0 {
+        out = (fc, c);
+    }
+    if fd > out.0 {
+        out = (fd, d);
+    }
+    out
 }

@@ -15,7 +15,8 @@
 //! doubling), less when the beam hangs over an edge. The top-hat profile
 //! (`q = A P / (pi r^2)` for `rho <= r`) is handled the same way, its fraction computed by
 //! quadrature over the disc. Points beyond 3.5 r (Gaussian, flux below 2e-11 of the peak) or r
-//! (top hat) are skipped.
+//! (top hat) are skipped. With mechanics the beam falls on the moved top face: current
+//! positions, areas projected on the x-y plane (`Laser::update_configuration`).
 
 use super::erf::erf;
 use crate::kernel::discretization::{Discretization, FaceId};
@@ -32,6 +33,10 @@ pub struct Laser {
     profile: Profile,
     face_lo: [f64; 2],
     face_hi: [f64; 2],
+    /// Per surface point, the area the beam sees (projected on the x-y plane), m^2, once the
+    /// body has moved (`update_configuration`); None: the discretization's areas (the
+    /// reference top face is horizontal, so they are the projected ones).
+    projected_area_m2: Option<Vec<f64>>,
 }
 
 /// Energy of one step's deposit.
@@ -64,6 +69,25 @@ impl Laser {
             profile: plan.laser.profile,
             face_lo: [lo[0], lo[1]],
             face_hi: [hi[0], hi[1]],
+            projected_area_m2: None,
+        }
+    }
+
+    /// Follow the moved top face (two-way coupling, `heat::configuration`): `disc` holds the
+    /// current surface positions (the top points are sorted by their current x again), and
+    /// `projected_area_m2` the current areas projected on the x-y plane, per surface point.
+    /// The beam stays a vertical Gaussian in the lab frame; the fraction on the face is still
+    /// that of the reference rectangle (its edges move by the strain, far from the beam).
+    pub fn update_configuration(&mut self, disc: &Discretization, projected_area_m2: &[f64]) {
+        let position = &disc.surface.position;
+        self.top_points
+            .sort_by(|&a, &b| position[a as usize][0].total_cmp(&position[b as usize][0]));
+        self.top_x.clear();
+        self.top_x
+            .extend(self.top_points.iter().map(|&s| position[s as usize][0]));
+        match &mut self.projected_area_m2 {
+            Some(area) => area.copy_from_slice(projected_area_m2),
+            None => self.projected_area_m2 = Some(projected_area_m2.to_vec()),
         }
     }
 
@@ -188,7 +212,11 @@ impl Laser {
                 if rho2 > cutoff * cutoff {
                     continue;
                 }
-                let w = self.shape(rho2) * disc.surface.area[s as usize];
+                let area = match &self.projected_area_m2 {
+                    Some(projected) => projected[s as usize],
+                    None => disc.surface.area[s as usize],
+                };
+                let w = self.shape(rho2) * area;
                 if w > 0.0 {
                     weights.push((s, w));
                     sum += w;

@@ -1,7 +1,8 @@
 //! The conduction operator `(K x)_a = sum_p v_p k_p grad N_a(x_p) . sum_b grad N_b(x_p) x_b`
 //! (W/K times K), applied either matrix-free over material points (a gather of
 //! `g_p = k_p v_p grad x(x_p)`, then a gather over each node's points) or from an assembled
-//! node-node CSR matrix whose pattern is built once (positions are fixed in a heat-only run)
+//! node-node CSR matrix whose pattern is built once (positions are fixed in a heat-only run;
+//! with mechanics it is rebuilt when a re-solve changes the supports, `update_configuration`)
 //! and whose values are re-assembled only when the point conductivities change. Both paths
 //! are gathers without atomics, parallel over points and nodes. `kernel::heat` picks the mode
 //! (see `ConductionMode`); `tests/heat_solver.rs` checks they agree.
@@ -61,6 +62,9 @@ pub struct Conduction {
     pub use_assembled: bool,
     /// Bumped whenever the conductances change (callers cache what depends on them).
     pub generation: u64,
+    /// Assemblies (pattern and/or row refills) done, and their wall time, s (cost reports).
+    pub assemblies: usize,
+    pub assembly_s: f64,
 }
 
 impl Conduction {
@@ -85,7 +89,42 @@ impl Conduction {
             previous_conductance: Vec::new(),
             use_assembled,
             generation: 0,
+            assemblies: 0,
+            assembly_s: 0.0,
         }
+    }
+
+    /// Follow a moved body (`heat::configuration`): `disc` already holds the current point
+    /// supports. With `pattern_changed` (a re-solve changed which nodes support a point) the
+    /// node-to-point index and the CSR pattern are rebuilt; otherwise only the node-major copy
+    /// of the gradients is refreshed. Every row is refilled at the next assembly; the caller
+    /// sets the conductances next (`set_conductivity`, the volumes changed too).
+    pub fn update_configuration(
+        &mut self,
+        par: Parallelism,
+        disc: &Discretization,
+        pattern_changed: bool,
+    ) {
+        let n_nodes = disc.nodes.position.len();
+        if pattern_changed {
+            let rows: Vec<u32> = (0..disc.point_supports.n_rows() as u32).collect();
+            self.index = InverseIndex::build(&disc.point_supports, &rows, n_nodes);
+            self.assembled = None;
+            self.node_gradient.clear();
+            self.node_gradient.extend(
+                self.index
+                    .slot
+                    .iter()
+                    .map(|&k| disc.point_supports.gradient[k as usize]),
+            );
+        } else {
+            let (gradient, slot) = (&disc.point_supports.gradient, &self.index.slot);
+            parallel::fill_with(par, &mut self.node_gradient, |e| {
+                gradient[slot[e] as usize]
+            });
+        }
+        self.all_rows_dirty = true;
+        self.assembled_valid = false;
     }
 
     /// Set `k_p v_p` from point conductivities, W/(m K).
@@ -128,6 +167,7 @@ impl Conduction {
         if self.assembled_valid {
             return;
         }
+        let start = std::time::Instant::now();
         let sup = &disc.point_supports;
         let n_nodes = disc.nodes.position.len();
         if self.assembled.is_none() {
@@ -227,6 +267,8 @@ impl Conduction {
         self.row_dirty.iter_mut().for_each(|d| *d = false);
         self.all_rows_dirty = false;
         self.assembled_valid = true;
+        self.assemblies += 1;
+        self.assembly_s += start.elapsed().as_secs_f64();
     }
 
     /// Estimated entries of the assembled matrix: the exact row lengths of about 2000 evenly

@@ -16,10 +16,15 @@
 //! capacity when Newton stalls across the latent-heat kink; each linear solve is Jacobi
 //! preconditioned conjugate gradients with a rayon-parallel path and a serial reference path
 //! that give bit-identical results (fixed-chunk reductions).
+//!
+//! With mechanics (two-way coupling, `configuration`), `HeatSolver::update_configuration`
+//! moves the body between steps: current volumes, gradients and surface areas, the reference
+//! lumped capacity.
 
 pub mod capacity;
 pub mod cg;
 pub mod conduction;
+pub mod configuration;
 pub mod index;
 pub mod losses;
 pub mod newton;

@@ -8,12 +8,14 @@
 //! accepted; the stepper then cuts the step.
 
 use super::capacity::LumpedCapacity;
+use super::configuration::{Configuration, ConfigurationUpdate};
 use super::cg::{self, CgWorkspace};
 use super::conduction::Conduction;
 use super::losses::{LossState, SurfaceLosses};
 use super::parallel::{self, Parallelism};
 use crate::kernel::discretization::Discretization;
 use crate::kernel::material::ThermalMaterial;
+use std::borrow::Cow;
 
 /// Newton and CG controls.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -140,7 +142,9 @@ pub enum StepFailure {
 
 /// The assembled heat problem on a fixed discretization.
 pub struct HeatSolver<'a> {
-    pub disc: &'a Discretization,
+    /// The body heat runs on: the reference discretization, borrowed, until the first
+    /// `update_configuration` makes an owned copy that follows the moved body.
+    pub disc: Cow<'a, Discretization>,
     pub materials: Vec<ThermalMaterial>,
     pub capacity: LumpedCapacity,
     pub conduction: Conduction,
@@ -223,7 +227,7 @@ impl<'a> HeatSolver<'a> {
             conduction.set_conductivity(par, disc, |p| mats[pm[p] as usize].conductivity(0.0));
         }
         HeatSolver {
-            disc,
+            disc: Cow::Borrowed(disc),
             capacity,
             conduction,
             losses,
@@ -249,6 +253,44 @@ impl<'a> HeatSolver<'a> {
             enthalpy_iterate: vec![0.0; n],
             cg: CgWorkspace::default(),
             materials,
+        }
+    }
+
+    /// Run the next steps on the moved body `cfg` (`configuration`: updated Lagrangian,
+    /// reference capacity). Copies the current positions, volumes, point supports and surface
+    /// geometry into the solver's own discretization (made on the first call), rebuilds the
+    /// node-to-point index and the matrix pattern when the supports changed (re-solved points),
+    /// refreshes the node-major gradients and the conductances `k_p v_p`; the matrix is
+    /// re-assembled on its next use. The caller re-evaluates `flux` at the step's start
+    /// temperatures (F(T^n) on the new configuration, for theta < 1). Held nodes stay those of
+    /// the reference (nodes are material; a node that a re-solve newly connects to points stays
+    /// held if it was unsupported at the start, and shows up in the fixed-face ledger entry).
+    pub fn update_configuration(&mut self, cfg: &Configuration) -> ConfigurationUpdate {
+        let start = std::time::Instant::now();
+        let par = self.par;
+        let disc = self.disc.to_mut();
+        disc.nodes.position.copy_from_slice(cfg.node_position_m);
+        disc.points.position.copy_from_slice(cfg.point_position_m);
+        disc.points.volume.copy_from_slice(cfg.point_volume_m3);
+        let pattern_rebuilt = disc.point_supports.offsets != cfg.point_supports.offsets
+            || disc.point_supports.node != cfg.point_supports.node;
+        disc.point_supports.clone_from(cfg.point_supports);
+        disc.surface.position.copy_from_slice(cfg.surface_position_m);
+        disc.surface.area.copy_from_slice(cfg.surface_area_m2);
+        self.conduction
+            .update_configuration(par, disc, pattern_rebuilt);
+        // k_p v_p with the current volumes; k at the last point temperatures (a variable k is
+        // re-evaluated at the next step's start anyway, `ConductivityUpdate`).
+        let (mats, pm, tp) = (
+            &self.materials,
+            &disc.points.material,
+            &self.point_temperature,
+        );
+        self.conduction
+            .set_conductivity(par, disc, |p| mats[pm[p] as usize].conductivity(tp[p]));
+        ConfigurationUpdate {
+            pattern_rebuilt,
+            wall_s: start.elapsed().as_secs_f64(),
         }
     }
 
@@ -287,7 +329,7 @@ impl<'a> HeatSolver<'a> {
     /// Evaluate F(T) = K(k(T)) T + losses(T) into `flux_w`, with enthalpies and tangents.
     fn evaluate(&mut self, t: &[f64], flux_w: &mut [f64], update_conductivity: bool) {
         let par = self.par;
-        let disc = self.disc;
+        let disc: &Discretization = &self.disc;
         if self.variable_conductivity && update_conductivity {
             let sup = &disc.point_supports;
             parallel::fill(par, &mut self.point_temperature, |p| {
@@ -403,7 +445,7 @@ impl<'a> HeatSolver<'a> {
             }
             // Jacobian diagonal: capacity (tangent or secant) + theta (K + S).
             if self.diag_k_generation != self.conduction.generation {
-                self.conduction.diagonal(par, self.disc, &mut self.diag_k);
+                self.conduction.diagonal(par, &self.disc, &mut self.diag_k);
                 self.diag_k_generation = self.conduction.generation;
             }
             // Capacity slope: the tangent, but never below the secant between the last two
@@ -440,7 +482,7 @@ impl<'a> HeatSolver<'a> {
                 &self.diag_k,
                 &self.losses,
                 &self.loss_state,
-                self.disc,
+                &*self.disc,
             );
             let lossy = !losses.is_empty();
             parallel::fill(par, &mut self.inverse_diagonal, |a| {

@@ -1,9 +1,14 @@
 //! The mechanics inside the thermal time loop (`kernel::run`), HOTM.md section 4
-//! "Staggering": after every accepted thermal step [t, t + dt] the mechanics marches the same
-//! interval in explicit substeps (stable step each substep) with the step's end temperatures
-//! frozen; then the next thermal step runs. Heat runs on the reference configuration
-//! (total-Lagrangian; the conductivity is not pulled back by F, an O(strain) approximation:
-//! a few percent in the melt's 3-4 % linear swelling, far less in the solid).
+//! "Staggering", two-way: after every accepted thermal step [t, t + dt] the mechanics marches
+//! the same interval in explicit substeps (stable step each substep) with the step's end
+//! temperatures ramped in and then frozen (`follow_thermal_step`); then the moved body is
+//! handed to the heat solver (`hand_to_heat`: current point volumes and gradients, surface
+//! positions and Nanson areas, `current_configuration`), and the next thermal step runs with
+//! frozen positions on it (updated Lagrangian with the reference lumped capacity, see
+//! `heat::configuration`), its properties from its own temperatures. The pool is measured on
+//! the moved body too (`measure::deformed`). `MechanicsRunOptions::heat_on_current_configuration
+//! = false` keeps heat on the reference configuration (one way: the heat result is then
+//! bit-identical to the thermal-only run).
 //!
 //! The step's temperature change is ramped linearly over the substeps
 //! (`Mechanics::ramp_nodal_temperatures`), so melting swells the melt smoothly instead of by
@@ -12,9 +17,12 @@
 //! dilatational speed at the initial temperature matches the liquid's Tait sound speed at the
 //! liquidus (the melt then sets the step either way; reported), re-solve fraction 0.5.
 
+use super::current_configuration::CurrentConfiguration;
 use super::stable_step::{liquid_sound_speed, solid_wave_speed};
 use super::{MassScaling, Mechanics, MechanicsSettings};
 use crate::kernel::discretization::{Discretization, ShapeEvaluator};
+use crate::kernel::flux::gaussian_laser::Laser;
+use crate::kernel::heat::newton::HeatSolver;
 use crate::kernel::run::KernelError;
 use crate::plan::Plan;
 
@@ -38,6 +46,14 @@ pub struct MechanicsRunOptions {
     pub reconnect_fraction: f64,
     /// Artificial viscosity kappa (`artificial_viscosity`).
     pub artificial_viscosity: f64,
+    /// Two-way coupling: heat runs on the moved body (module doc). False: heat stays on the
+    /// reference configuration (one way; for comparison).
+    #[serde(default = "two_way")]
+    pub heat_on_current_configuration: bool,
+}
+
+fn two_way() -> bool {
+    true
 }
 
 impl Default for MechanicsRunOptions {
@@ -47,6 +63,7 @@ impl Default for MechanicsRunOptions {
             mass_scaling: RunMassScaling::MatchLiquid,
             reconnect_fraction: 0.5,
             artificial_viscosity: 0.1,
+            heat_on_current_configuration: true,
         }
     }
 }
@@ -142,6 +159,61 @@ pub fn follow_thermal_step(
         );
     }
     Ok(())
+}
+
+/// What handing the moved body to heat cost, for the run results.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CouplingReport {
+    /// Configuration updates (one per accepted thermal step).
+    pub configuration_updates: usize,
+    /// Updates whose point supports had changed (re-solves): index and pattern rebuilt.
+    pub pattern_rebuilds: usize,
+    /// Wall time of the updates (surface geometry, copies, index, conductances), s.
+    pub update_s: f64,
+    /// Wall time spent assembling the conduction matrix over the run, s, and the
+    /// assemblies (full or partial row refills): with the body moving every row is refilled
+    /// once per thermal step.
+    pub assembly_s: f64,
+    pub assemblies: usize,
+}
+
+/// The two-way coupling's state: the moved surface and the cost report.
+pub struct TwoWay {
+    current: CurrentConfiguration,
+    pub report: CouplingReport,
+}
+
+impl TwoWay {
+    /// On the reference discretization the mechanics started on.
+    pub fn new(reference: &Discretization) -> Result<TwoWay, KernelError> {
+        let current = CurrentConfiguration::new(reference).map_err(|what| KernelError::InvalidPlan {
+            what,
+            help: "the surface points' shape functions cannot follow the moved body; leave mechanics out (`physics { mechanics = off }`) or report the discretization".into(),
+        })?;
+        Ok(TwoWay {
+            current,
+            report: CouplingReport::default(),
+        })
+    }
+}
+
+/// Hand the moved body of `mech` to the heat solver and the laser (after
+/// `follow_thermal_step`). The caller re-evaluates F(T^n) on the new configuration.
+pub fn hand_to_heat(
+    mech: &Mechanics,
+    two_way: &mut TwoWay,
+    reference: &Discretization,
+    solver: &mut HeatSolver,
+    laser: &mut Laser,
+) {
+    let start = std::time::Instant::now();
+    two_way.current.update(mech, reference);
+    let update = solver.update_configuration(&two_way.current.view(mech));
+    laser.update_configuration(&solver.disc, &two_way.current.surface_projected_area_m2);
+    let report = &mut two_way.report;
+    report.configuration_updates += 1;
+    report.pattern_rebuilds += update.pattern_rebuilt as usize;
+    report.update_s += start.elapsed().as_secs_f64();
 }
 
 /// Largest ratio of the material points' summed volume to the volume of the nodes' bounding

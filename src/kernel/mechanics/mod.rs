@@ -13,7 +13,8 @@
 //! `points` (material point update: position, dF, F, J, volume, density, stress, push-forward
 //! of the gradients), `reconnect` (support search and LME re-solve at the moved points),
 //! `stable_step` (CFL step from the current sound speeds, mass scaling), `solver` (the state
-//! and the substep that ties them together, energies).
+//! and the substep that ties them together, energies), `current_configuration` (the moved
+//! body handed to heat: point volumes and gradients, surface positions and Nanson areas).
 //!
 //! Temperatures are frozen during mechanical substeps (set with `set_nodal_temperatures`); the
 //! caller (the staggered loop in `kernel::run`) advances heat in between.
@@ -21,6 +22,7 @@
 pub mod artificial_viscosity;
 pub mod conditions;
 pub mod coupling;
+pub mod current_configuration;
 pub mod forces;
 pub mod phase_model;
 pub mod points;
