@@ -516,7 +516,7 @@ fn time_loop(
     let (lo, hi) = plan.domain.shape.bounds();
     let measure_time = track.map(|tr| tr.end_s.min(plan.time.end_s));
     let mut in_situ: Option<InSitu> = None;
-                                                             // Peak temperatures of the interpolated field on the width/depth section.
+    // Peak temperatures of the interpolated field on the width/depth section.
     let mut section = match (isotherm, track) {
         (Some(_), Some(tr)) => {
             let mut centre = tr.at(0.75);
@@ -733,8 +733,7 @@ fn time_loop(
                     // The next step runs on the new configuration from its start: F(T^n)
                     // (and the losses of the ledger's (1 - theta) part) on it too.
                     if theta < 1.0 {
-                        let (convected_w, radiated_w) =
-                            solver.flux(&temperature, &mut flux_old);
+                        let (convected_w, radiated_w) = solver.flux(&temperature, &mut flux_old);
                         losses_old.0 = convected_w;
                         losses_old.1 = radiated_w;
                     }

@@ -280,10 +280,7 @@ pub fn section_extent(
     SectionExtent {
         width_m: width,
         depth_m: depth,
-        width_ends_m: [
-            offset(widest, normal, minus),
-            offset(widest, normal, plus),
-        ],
+        width_ends_m: [offset(widest, normal, minus), offset(widest, normal, plus)],
         depth_ends_m: [top, offset(top, down, depth)],
     }
 }

@@ -119,9 +119,7 @@ impl Conduction {
             );
         } else {
             let (gradient, slot) = (&disc.point_supports.gradient, &self.index.slot);
-            parallel::fill_with(par, &mut self.node_gradient, |e| {
-                gradient[slot[e] as usize]
-            });
+            parallel::fill_with(par, &mut self.node_gradient, |e| gradient[slot[e] as usize]);
         }
         self.all_rows_dirty = true;
         self.assembled_valid = false;

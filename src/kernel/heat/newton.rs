@@ -8,9 +8,9 @@
 //! accepted; the stepper then cuts the step.
 
 use super::capacity::LumpedCapacity;
-use super::configuration::{Configuration, ConfigurationUpdate};
 use super::cg::{self, CgWorkspace};
 use super::conduction::Conduction;
+use super::configuration::{Configuration, ConfigurationUpdate};
 use super::losses::{LossState, SurfaceLosses};
 use super::parallel::{self, Parallelism};
 use crate::kernel::discretization::Discretization;
@@ -275,7 +275,9 @@ impl<'a> HeatSolver<'a> {
         let pattern_rebuilt = disc.point_supports.offsets != cfg.point_supports.offsets
             || disc.point_supports.node != cfg.point_supports.node;
         disc.point_supports.clone_from(cfg.point_supports);
-        disc.surface.position.copy_from_slice(cfg.surface_position_m);
+        disc.surface
+            .position
+            .copy_from_slice(cfg.surface_position_m);
         disc.surface.area.copy_from_slice(cfg.surface_area_m2);
         self.conduction
             .update_configuration(par, disc, pattern_rebuilt);
