@@ -864,14 +864,14 @@ fn time_loop(
         }
         if let Some(c) = &two_way {
             eprintln!(
-                "coupling: {} configuration updates ({} pattern rebuilds) {:.3} s; conduction assembly {} times {:.3} s",
-                c.report.configuration_updates,
-                c.report.pattern_rebuilds,
-                c.report.update_s,
-                solver.conduction.assemblies,
-                solver.conduction.assembly_s
+                "coupling: {} configuration updates ({} pattern rebuilds) {:.3} s",
+                c.report.configuration_updates, c.report.pattern_rebuilds, c.report.update_s,
             );
         }
+        eprintln!(
+            "conduction assembly: {} times {:.3} s",
+            solver.conduction.assemblies, solver.conduction.assembly_s
+        );
     }
     let cooling = in_situ.and_then(|m| m.cooling_rate_k_per_s);
     let peak_temperature_k = peak.iter().copied().fold(f64::NEG_INFINITY, f64::max);
