@@ -165,9 +165,9 @@ fn a_rigid_translation_leaves_the_heat_solution_unchanged() {
     hand_to_heat(&mech, &mut two_way, &disc, &mut moved, &mut moved_beam);
     let mut scan = plan.scan.clone();
     for s in &mut scan.segments {
-        for d in 0..3 {
-            s.from[d] += c[d];
-            s.to[d] += c[d];
+        for (d, shift) in c.iter().enumerate() {
+            s.from[d] += shift;
+            s.to[d] += shift;
         }
     }
     let t_moved = march(&mut moved, &moved_beam, &scan, steps, dt);
