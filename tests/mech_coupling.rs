@@ -216,6 +216,10 @@ fn bar(h_m: f64) -> Plan {
     plan.boundaries.x_min.thermal.fixed_temperature_k = Some(400.0);
     plan.boundaries.x_max.thermal.fixed_temperature_k = Some(300.0);
     plan.physics.on = vec![Operator::Conduction, Operator::Mechanics];
+    // Wide supports (gamma 1.8, about 45 nodes a point), so that re-solving at the stretched
+    // points changes the supports and the heat solver must rebuild its pattern; with the
+    // default gamma 10 a point's support is its leaf's nodes, which a homogeneous stretch keeps.
+    plan.resolution.lme_gamma = Some(1.8);
     plan
 }
 
