@@ -128,7 +128,8 @@ proptest! {
         // The finest level along the whole laser-on path (sampled at a quarter of the finest
         // spacing) and at random points of the refined band.
         let finest_h = tree.grid.cell_spacing_m(tree.grid.max_level);
-        prop_assert!(finest_h <= g.finest_m * 1.5 && finest_h >= g.finest_m * 0.75, "finest leaf {finest_h} for {}", g.finest_m);
+        // No finest leaf coarser than asked (to round-off), none finer than half of it.
+        prop_assert!(finest_h <= g.finest_m * (1.0 + 1e-9) && finest_h > g.finest_m * 0.5, "finest leaf {finest_h} for {}", g.finest_m);
         let inside = |x: [f64; 2]| x[0] >= g.min_m[0] && x[0] <= g.max_m[0] && x[1] >= g.min_m[1] && x[1] <= g.max_m[1];
         for s in &g.laser_on_segments {
             let length = ((s[2] - s[0]).powi(2) + (s[3] - s[1]).powi(2)).sqrt();
@@ -254,7 +255,7 @@ fn no_laser_gives_the_root_grid() {
         material: 0,
     };
     let tree = g.octree(1.0, 1_000_000).unwrap();
-    // Levels round(log2(5)) = 2, root edge 4e-4: 5 x 2.5 -> 2 or 3 x 2.5 -> 2 or 3 roots.
+    // Levels round(log2(5)) = 2, root edge 4e-4: 2 mm x 1 mm x 1 mm -> ceil(5, 2.5, 2.5) roots.
     assert_eq!(tree.grid.max_level, 2);
     assert_eq!(tree.grid.n_roots, [5, 3, 3]);
     assert_eq!(tree.leaves.len(), 45);

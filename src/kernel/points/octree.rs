@@ -2,7 +2,7 @@
 //!
 //! The box is tiled by a grid of root cells of edge close to `coarsest_m` (a box need not be a
 //! cube, so each axis gets its own integer count and the root cells are near-cubes: see
-//! [`RootGrid::new`]). A cell is split while it is coarser than the finest level and lies
+//! [`RootGrid::new`]; the finest leaves are never coarser than `finest_m`). A cell is split while it is coarser than the finest level and lies
 //! within `refine_within_m` (plus `transition_cells` of its own edge) of a laser-on segment,
 //! measured in the plane of the top face (x, y) and to the same depth below the top face. The
 //! tree is then 2:1 balanced across faces, edges and corners (26 neighbours), so neighbouring
@@ -20,6 +20,10 @@ use std::collections::HashMap;
 pub const MAX_FINE_UNITS_PER_AXIS: u64 = 1 << 20;
 /// Deepest level below the root cells.
 pub const MAX_LEVEL: u8 = 15;
+/// Relative round-off allowed when counting root cells per axis: a finest leaf may exceed the
+/// asked finest spacing by this fraction at most (a side that is an exact multiple of the root
+/// edge must not get one cell more because its quotient came out a round-off above).
+pub const ROUND_OFF: f64 = 1e-9;
 
 /// The grid of root cells that tiles the box, and the depth of the finest level.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,15 +37,25 @@ pub struct RootGrid {
 }
 
 impl RootGrid {
-    /// Choose the root grid for a box so that leaves at the finest level have edges close to
-    /// `finest_m` and root cells have edges close to `coarsest_m`.
+    /// Choose the root grid for a box so that no leaf at the finest level is coarser than
+    /// `finest_m` (to round-off: by at most a relative [`ROUND_OFF`]) and root cells have
+    /// edges close to `coarsest_m`.
     ///
     /// Levels: `L = round(log2(coarsest / finest))`, target root edge `e = finest * 2^L`. While
     /// the thinnest side of the box is shorter than `e`, `e` is halved and `L` lowered (the
     /// coarsest spacing cannot exceed the thinnest side). Each axis then gets
-    /// `n_i = max(1, round(side_i / e))` root cells of edge `side_i / n_i`, which lies in
-    /// `[0.75 e, 1.5 e)`: root cells are near-cubes whose edges differ by less than a factor 2
-    /// (for AM-Bench case A: 625, 625, 640 um; Eagar-Tsai box: 164, 167, 133 um).
+    /// `n_i = max(1, ceil(side_i / e))` root cells of edge `side_i / n_i <= e`: the fewest
+    /// cells for which the edge does not exceed `e`, so the finest leaves' edges
+    /// `side_i / (n_i 2^L)` are at most `finest` (and above `finest / 2`, within a few percent
+    /// of it when an axis holds many root cells). `finest` is therefore an upper bound;
+    /// `coarsest` stays a target: the root edge lies in `(e / 2, e]` and `e` within a factor
+    /// sqrt 2 of `coarsest`. (The former rule, `round(side_i / e)`, gave edges in
+    /// `[0.75 e, 1.5 e)`: at `finest = 20.03 um` on the Eagar-Tsai box 25 um cells in z.)
+    /// AM-Bench case A (10 x 5 x 3.2 mm, finest 15 um, coarsest 640 um: L = 5, e = 480 um):
+    /// 21 x 11 x 7 roots of 476, 455, 457 um, finest leaves 14.9, 14.2, 14.3 um (formerly 10
+    /// roots in y: 15.6 um). Eagar-Tsai box (2.3 x 0.5 x 0.4 mm, finest 14.17 um, coarsest
+    /// 160 um: L = 3, e = 113 um): 21 x 5 x 4 roots, finest leaves 13.7, 12.5, 12.5 um
+    /// (formerly 20 x 4 x 4: 14.4, 15.6, 12.5 um).
     pub fn new(
         min_m: [f64; 3],
         max_m: [f64; 3],
@@ -82,7 +96,9 @@ impl RootGrid {
         let root_edge = finest_m * f64::powi(2.0, levels);
         let mut n_roots = [1u32; 3];
         for axis in 0..3 {
-            let n = (side[axis] / root_edge).round().max(1.0);
+            // The fewest root cells whose edge is at most `root_edge`; a quotient a round-off
+            // above an integer (side an exact multiple of the edge) is that integer.
+            let n = (side[axis] / root_edge * (1.0 - ROUND_OFF)).ceil().max(1.0);
             let fine_units = n * f64::powi(2.0, levels);
             if fine_units > MAX_FINE_UNITS_PER_AXIS as f64 {
                 return Err(format!(

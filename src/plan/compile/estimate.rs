@@ -163,6 +163,10 @@ fn band_model(
     (cells, cells + face_nodes)
 }
 
+/// Relative round-off allowed when counting root cells per axis: the kernel's
+/// `kernel::points::octree::ROUND_OFF` (the plan may not depend on the kernel, so it is repeated).
+const ROOT_COUNT_ROUND_OFF: f64 = 1e-9;
+
 /// Transition cells of the kernel's refinement rule (`kernel::points::DEFAULT_TRANSITION_CELLS`):
 /// a cell of spacing h is split while within `refine_within + TRANSITION_CELLS * h` of the path.
 const TRANSITION_CELLS: f64 = 1.0;
@@ -178,8 +182,8 @@ const MAX_TOP_FACE_CELLS: usize = 2_000_000;
 const MAX_CANDIDATE_ENTRIES: u64 = 50_000_000;
 
 /// Leaves and nodes of the kernel's octree before its 2:1 balance, counted on the same
-/// lattice (`kernel::points::octree`: root cells near `coarsest`, levels halving down to near
-/// `finest`, a cell split while its box lies within `refine_within + h` of a laser-on segment
+/// lattice (`kernel::points::octree`: root cells near `coarsest`, levels halving down to at
+/// most `finest`, a cell split while its box lies within `refine_within + h` of a laser-on segment
 /// in the top-face plane and its top within `refine_within + h` of the top face, h = its
 /// longest edge). The rule is a product of an in-plane and a depth condition, each true of a
 /// cell's parent when true of the cell, so the cells that exist at level l are the children of
@@ -205,7 +209,14 @@ fn lattice_counts(
     }
     let max_level = levels as u32;
     let root_edge = finest * f64::powi(2.0, levels);
-    let n_roots = side.map(|s| (s / root_edge).round().max(1.0) as u64);
+    // The fewest root cells per axis whose edge is at most `root_edge`, so no finest cell is
+    // coarser than `finest` (`RootGrid::new`, with its round-off allowance
+    // `kernel::points::octree::ROUND_OFF`).
+    let n_roots = side.map(|s| {
+        (s / root_edge * (1.0 - ROOT_COUNT_ROUND_OFF))
+            .ceil()
+            .max(1.0) as u64
+    });
     let fine_units = n_roots.map(|n| n << max_level);
     // A lattice coordinate exactly as the kernel computes it (far faces exact).
     let coordinate = |axis: usize, fine: u64| {
