@@ -33,10 +33,10 @@ fn eagar_tsai_errors_fall_with_refinement_and_the_files_are_written() {
             "recipes/verify/eagar-tsai.amr",
             "--levels",
             "3",
-            // Factor 2, not the default sqrt 2: the octree's root grid rounds the number of
-            // root cells per axis, so a level at 20.03 um gets 25 um cells in z where 20 um
-            // gets 16.7 um (docs/convergence.md, "A known irregularity"); factor-2 levels keep
-            // the same root grid and make a clean sequence.
+            // Factor 2, not the default sqrt 2: factor-2 levels keep the same root grid (only
+            // the depth of the tree changes), so the sequence is clean by construction; sqrt-2
+            // levels are monotone too since the root grid bounds the finest cells
+            // (docs/convergence.md, "Levels by sqrt 2").
             "--ratio",
             "2",
             "--threads",
