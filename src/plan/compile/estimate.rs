@@ -76,8 +76,13 @@ pub fn estimate(domain: &Domain, resolution: &Resolution, segments: &[Segment]) 
     {
         return Estimate::default();
     }
-    let (cells, nodes) = lattice_counts(min, max, resolution, segments)
-        .unwrap_or_else(|| band_model(min, max, resolution, segments));
+    let (cells, nodes) = lattice_counts(min, max, resolution, segments).unwrap_or_else(|| {
+        // The band model counts cells of edge `finest`; the kernel's finest cells are at most
+        // that (`root_grid`), so scale by the ratio of the volumes to stay on the safe side.
+        let (cells, nodes) = band_model(min, max, resolution, segments);
+        let ratio = finest_cell_volume_ratio(min, max, resolution);
+        (cells * ratio, nodes * ratio)
+    });
     let per_edge = f64::from(
         resolution
             .points_per_cell_edge
@@ -163,6 +168,45 @@ fn band_model(
     (cells, cells + face_nodes)
 }
 
+/// The kernel's root grid (`kernel::points::octree::RootGrid::new`) for a box of these sides:
+/// the levels below the roots and the root cells per axis. Levels `L = round(log2(coarsest /
+/// finest))`, lowered while `finest 2^L` exceeds the thinnest side; per axis the fewest root
+/// cells whose edge is at most `finest 2^L` (`ceil`, with the kernel's round-off allowance), so
+/// no finest cell is coarser than `finest`. None beyond the kernel's 15 levels.
+fn root_grid(side: [f64; 3], resolution: &Resolution) -> Option<(u32, [u64; 3])> {
+    let (finest, coarsest) = (resolution.finest_m, resolution.coarsest_m);
+    let mut levels = (coarsest / finest).log2().round().max(0.0) as i32;
+    let thinnest = side.iter().cloned().fold(f64::INFINITY, f64::min);
+    while levels > 0 && finest * f64::powi(2.0, levels) > thinnest {
+        levels -= 1;
+    }
+    if levels > 15 {
+        return None;
+    }
+    let root_edge = finest * f64::powi(2.0, levels);
+    let n_roots = side.map(|s| {
+        (s / root_edge * (1.0 - ROOT_COUNT_ROUND_OFF))
+            .ceil()
+            .max(1.0) as u64
+    });
+    Some((levels as u32, n_roots))
+}
+
+/// `finest^3` over the volume of the kernel's finest cell (at least 1): how many of the
+/// kernel's finest cells fill one cell of edge `finest`.
+fn finest_cell_volume_ratio(min: [f64; 3], max: [f64; 3], resolution: &Resolution) -> f64 {
+    let side = [0, 1, 2].map(|a| max[a] - min[a]);
+    match root_grid(side, resolution) {
+        Some((max_level, n_roots)) => {
+            let volume: f64 = (0..3)
+                .map(|a| side[a] / (n_roots[a] << max_level) as f64)
+                .product();
+            (resolution.finest_m.powi(3) / volume).max(1.0)
+        }
+        None => 1.0,
+    }
+}
+
 /// Relative round-off allowed when counting root cells per axis: the kernel's
 /// `kernel::points::octree::ROUND_OFF` (the plan may not depend on the kernel, so it is repeated).
 const ROOT_COUNT_ROUND_OFF: f64 = 1e-9;
@@ -197,26 +241,7 @@ fn lattice_counts(
     segments: &[Segment],
 ) -> Option<(f64, f64)> {
     let side = [0, 1, 2].map(|a| max[a] - min[a]);
-    // The kernel's root grid (`RootGrid::new`).
-    let (finest, coarsest) = (resolution.finest_m, resolution.coarsest_m);
-    let mut levels = (coarsest / finest).log2().round().max(0.0) as i32;
-    let thinnest = side.iter().cloned().fold(f64::INFINITY, f64::min);
-    while levels > 0 && finest * f64::powi(2.0, levels) > thinnest {
-        levels -= 1;
-    }
-    if levels > 15 {
-        return None;
-    }
-    let max_level = levels as u32;
-    let root_edge = finest * f64::powi(2.0, levels);
-    // The fewest root cells per axis whose edge is at most `root_edge`, so no finest cell is
-    // coarser than `finest` (`RootGrid::new`, with its round-off allowance
-    // `kernel::points::octree::ROUND_OFF`).
-    let n_roots = side.map(|s| {
-        (s / root_edge * (1.0 - ROOT_COUNT_ROUND_OFF))
-            .ceil()
-            .max(1.0) as u64
-    });
+    let (max_level, n_roots) = root_grid(side, resolution)?;
     let fine_units = n_roots.map(|n| n << max_level);
     // A lattice coordinate exactly as the kernel computes it (far faces exact).
     let coordinate = |axis: usize, fine: u64| {
@@ -510,6 +535,21 @@ mod tests {
         let (min, max) = domain(1e-3, 1e-3).shape.bounds();
         let (cells, nodes) = band_model(min, max, &resolution(1e-4, 1e-4, 0.0), &[]);
         assert_eq!((cells.round(), nodes.round()), (1000.0, 1300.0));
+    }
+
+    #[test]
+    fn the_band_model_counts_the_kernels_finer_cells() {
+        // A 1 mm cube at finest = coarsest = 0.3 mm: the kernel takes ceil(3.33) = 4 cells of
+        // 0.25 mm per axis, (0.3 / 0.25)^3 = 1.728 of them in a 0.3 mm cell.
+        let (min, max) = domain(1e-3, 1e-3).shape.bounds();
+        let ratio = finest_cell_volume_ratio(min, max, &resolution(3e-4, 3e-4, 0.0));
+        assert!((ratio - 1.728).abs() < 1e-9, "{ratio}");
+        // A side that is a multiple of the finest spacing: no scaling.
+        let ratio = finest_cell_volume_ratio(min, max, &resolution(1e-4, 2e-4, 0.0));
+        assert!((ratio - 1.0).abs() < 1e-9, "{ratio}");
+        // The lattice count agrees: 4^3 cells, 5^3 nodes.
+        let e = estimate(&domain(1e-3, 1e-3), &resolution(3e-4, 3e-4, 0.0), &[]);
+        assert_eq!((e.material_points, e.nodes), (64, 125));
     }
 
     #[test]
