@@ -30,11 +30,10 @@ proptest! {
         let edge = grid.cell_spacing_m(grid.max_level);
         prop_assert!(edge <= finest * (1.0 + 2.0 * ROUND_OFF), "finest leaf {edge} > {finest}");
         let root_edge = finest * f64::powi(2.0, grid.max_level as i32);
-        for axis in 0..3 {
-            let n = grid.n_roots[axis];
+        for (axis, (side, n)) in max_m.iter().zip(grid.n_roots).enumerate() {
             // One root fewer would make this axis's cells coarser than asked.
             if n > 1 {
-                prop_assert!(max_m[axis] / (n - 1) as f64 > root_edge, "axis {axis}: {n} roots of {root_edge}");
+                prop_assert!(side / (n - 1) as f64 > root_edge, "axis {axis}: {n} roots of {root_edge}");
             }
         }
     }
