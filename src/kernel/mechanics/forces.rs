@@ -7,7 +7,9 @@
 //!
 //! Gathered node by node through the inverse support table (`build::NodeEntries`), so each
 //! node's sum is taken in a fixed order: serial and rayon give bit-identical results and no
-//! atomics are needed.
+//! atomics are needed. The substep splits the force sum in two (`row_forces`, written by each
+//! point into its own rows while its gradients are in cache, then `gather_forces`): the same
+//! terms added in the same order as `internal_forces`, so bit-identical to it.
 
 use super::tensor::Mat3;
 use crate::kernel::build::NodeEntries;
@@ -52,4 +54,71 @@ pub fn internal_forces(
         }
         f
     });
+}
+
+/// The force terms of one point's row, `out[k] = S grad N_k` with `S = sigma_p v_p` (Pa m^3),
+/// N: the summands of `internal_forces`, evaluated the same way.
+pub fn row_forces(stress_volume: &Mat3, gradient: &[[f64; 3]], out: &mut [[f64; 3]]) {
+    let s = stress_volume;
+    for (o, g) in out.iter_mut().zip(gradient) {
+        *o = [0, 1, 2].map(|i| s[(i, 0)] * g[0] + s[(i, 1)] * g[1] + s[(i, 2)] * g[2]);
+    }
+}
+
+/// `out[a] = sum of node a's entry terms` (`row_forces`, indexed like `Supports`), N.
+pub fn gather_forces(
+    par: Parallelism,
+    entries: &NodeEntries,
+    entry_force_n: &[[f64; 3]],
+    out: &mut [[f64; 3]],
+) {
+    fill_with(par, out, |a| {
+        let mut f = [0.0; 3];
+        for e in entries.offsets[a] as usize..entries.offsets[a + 1] as usize {
+            let t = entry_force_n[entries.entry[e] as usize];
+            for (fi, ti) in f.iter_mut().zip(t) {
+                *fi += ti;
+            }
+        }
+        f
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::build::node_entries;
+
+    /// The split sum (row terms, then the gather) equals the direct gather bit for bit.
+    #[test]
+    fn row_terms_and_gather_equal_the_direct_sum() {
+        // 3 points over 4 nodes, rows of different lengths, values from a fixed recurrence.
+        let mut x = 0.37_f64;
+        let mut next = || {
+            x = (x * 3.7 + 0.11).fract();
+            x - 0.5
+        };
+        let node = vec![0, 1, 3, 1, 2, 0, 2, 3, 1];
+        let offsets = vec![0, 3, 5, 9];
+        let gradient: Vec<[f64; 3]> = node.iter().map(|_| [next(), next(), next()]).collect();
+        let supports = Supports {
+            offsets,
+            value: vec![0.0; node.len()],
+            node,
+            gradient,
+        };
+        let entries = node_entries(&supports, 4);
+        let sv: Vec<Mat3> = (0..3).map(|_| Mat3::from_fn(|_, _| 1e9 * next())).collect();
+        let mut direct = vec![[0.0; 3]; 4];
+        internal_forces(Parallelism::Serial, &supports, &entries, &sv, &mut direct);
+        let mut terms = vec![[0.0; 3]; supports.node.len()];
+        for (p, s) in sv.iter().enumerate() {
+            let r = supports.row(p);
+            row_forces(s, &supports.gradient[r.clone()], &mut terms[r]);
+        }
+        let mut split = vec![[0.0; 3]; 4];
+        gather_forces(Parallelism::Rayon, &entries, &terms, &mut split);
+        assert_eq!(direct, split);
+        assert!(direct.iter().flatten().any(|f| f.abs() > 0.0));
+    }
 }

@@ -12,8 +12,9 @@
 //! `conditions` (face conditions, dead loads), `forces` (lumped mass, internal forces),
 //! `points` (material point update: position, dF, F, J, volume, density, stress, push-forward
 //! of the gradients), `reconnect` (support search and LME re-solve at the moved points),
-//! `stable_step` (CFL step from the current sound speeds, mass scaling), `solver` (the state
-//! and the substep that ties them together, energies).
+//! `stable_step` (CFL step from the current sound speeds, mass scaling), `sweep` (the
+//! substep's parallel pass over points and their support rows), `solver` (the state and the
+//! substep that ties them together, energies).
 //!
 //! Temperatures are frozen during mechanical substeps (set with `set_nodal_temperatures`); the
 //! caller (the staggered loop in `kernel::run`) advances heat in between.
@@ -27,6 +28,7 @@ pub mod points;
 pub mod reconnect;
 pub mod solver;
 pub mod stable_step;
+pub mod sweep;
 pub mod tensor;
 
 pub use conditions::ExternalLoads;

@@ -29,6 +29,8 @@ pub struct Reconnection {
     /// Per point, the nodes of its build hull box (CSR).
     hull_offsets: Vec<u32>,
     hull_nodes: Vec<u32>,
+    /// Support radius R of each point's reference spacing, m (`needs`).
+    resolve_radius_m: Vec<f64>,
     /// See the module doc.
     pub fraction: f64,
 }
@@ -61,8 +63,13 @@ impl Reconnection {
             }
             hull_offsets.push(hull_nodes.len() as u32);
         }
+        let resolve_radius_m = reference_spacing
+            .iter()
+            .map(|sp| support_radius(sp.reach_m.max(sp.h_m), params.gamma, params.tolerance))
+            .collect();
         Reconnection {
             params,
+            resolve_radius_m,
             reference_spacing,
             hull_offsets,
             hull_nodes,
@@ -77,13 +84,8 @@ impl Reconnection {
 
     /// Whether point p's support deformed enough to re-solve.
     pub fn needs(&self, p: usize, point: &PointState) -> bool {
-        let sp = &self.reference_spacing[p];
-        let radius = support_radius(
-            sp.reach_m.max(sp.h_m),
-            self.params.gamma,
-            self.params.tolerance,
-        );
-        distance_from_identity(&point.since_solve) * radius > self.fraction * sp.h_m
+        distance_from_identity(&point.since_solve) * self.resolve_radius_m[p]
+            > self.fraction * self.reference_spacing[p].h_m
     }
 
     /// The current spacing of point p (module doc).

@@ -21,13 +21,12 @@
 
 use super::artificial_viscosity;
 use super::conditions::{constraints, external_forces};
-use super::forces::{internal_forces, lumped_mass};
+use super::forces::{gather_forces, lumped_mass, row_forces};
 use super::phase_model::PhaseModel;
 use super::points::PointState;
 use super::reconnect::Reconnection;
-use super::stable_step::{
-    inertial_density, limit_in_phase, point_limit, solid_wave_speed, wave_speed,
-};
+use super::stable_step::{point_limit, solid_wave_speed, WaveState};
+use super::sweep::{for_each_block, PointBlock, MELT_CHANGED, NEEDS_RESOLVE};
 use super::tensor::{von_mises, Mat3};
 use super::{MassScaling, MechanicsError, MechanicsSettings};
 use crate::kernel::build::{node_entries, NodeEntries};
@@ -95,7 +94,18 @@ pub struct Mechanics {
     initial_mass_kg: f64,
     du: Vec<[f64; 3]>,
     stress_volume: Vec<Mat3>,
-    f_inverse_transpose: Vec<Mat3>,
+    /// sum_p N_a m_p without the inertia factor, kg: changes only when rows are re-solved.
+    base_mass_kg: Vec<f64>,
+    /// Per support entry k of point p, (sigma_p v_p) grad N_k, N (`forces::row_forces`).
+    entry_force_n: Vec<[f64; 3]>,
+    /// f_int of the previous substep, N (for the internal work).
+    previous_force_n: Vec<[f64; 3]>,
+    /// Per-point flags of the last substep (`sweep::NEEDS_RESOLVE`, `sweep::MELT_CHANGED`).
+    flags: Vec<u8>,
+    /// Nodes whose inertia factor must be recomputed (scratch of `update_inertia_where_melted`).
+    dirty_node: Vec<bool>,
+    /// Wall time per phase of the substep, when `HOTM_PROFILE_MECHANICS` is set.
+    profile: Option<Box<Profile>>,
     /// Stable step limit per point from its last update, s.
     limit_s: Vec<f64>,
     /// Point temperatures at the start and end of the current ramp, K, and the ramp's
@@ -103,6 +113,47 @@ pub struct Mechanics {
     temperature_start_k: Vec<f64>,
     temperature_end_k: Vec<f64>,
     ramp: Option<(f64, f64)>,
+}
+
+/// Accumulated wall time per phase of the substep, s (`HOTM_PROFILE_MECHANICS`).
+#[derive(Clone, Debug, Default)]
+struct Profile {
+    substeps: usize,
+    stable_s: f64,
+    velocity_s: f64,
+    points_s: f64,
+    reconnect_s: f64,
+    mass_s: f64,
+    forces_s: f64,
+    work_s: f64,
+}
+
+impl Profile {
+    fn summary(&self, n_points: usize, n_entries: usize) -> String {
+        let per = 1e3 / self.substeps.max(1) as f64;
+        let total = self.stable_s
+            + self.velocity_s
+            + self.points_s
+            + self.reconnect_s
+            + self.mass_s
+            + self.forces_s
+            + self.work_s;
+        format!(
+            "mechanics profile: {} points, {} support entries, {} substeps, ms per substep: total {:.3} = stable step {:.3} + velocity {:.3} + points {:.3} ({:.3} us per point) + reconnect {:.3} + mass {:.3} + forces {:.3} + work {:.3}",
+            n_points,
+            n_entries,
+            self.substeps,
+            total * per,
+            self.stable_s * per,
+            self.velocity_s * per,
+            self.points_s * per,
+            self.points_s * per * 1e3 / n_points.max(1) as f64,
+            self.reconnect_s * per,
+            self.mass_s * per,
+            self.forces_s * per,
+            self.work_s * per,
+        )
+    }
 }
 
 fn material_error(e: MaterialError) -> String {
@@ -203,7 +254,12 @@ impl Mechanics {
             initial_mass_kg: point_mass.iter().sum(),
             du: vec![[0.0; 3]; n],
             stress_volume: Vec::new(),
-            f_inverse_transpose: Vec::new(),
+            base_mass_kg: vec![0.0; n],
+            entry_force_n: Vec::new(),
+            previous_force_n: vec![[0.0; 3]; n],
+            flags: Vec::new(),
+            dirty_node: vec![false; n],
+            profile: std::env::var_os("HOTM_PROFILE_MECHANICS").map(|_| Box::default()),
             limit_s: Vec::new(),
             temperature_start_k: Vec::new(),
             temperature_end_k: Vec::new(),
@@ -231,30 +287,70 @@ impl Mechanics {
     /// liquid; with per-point scaling its frequency is the unscaled solid's and the CFL step of
     /// the scaled points is unstable there (seen on AM-Bench case A: the melt boundary blew up).
     fn update_mass(&mut self) {
-        let factor = self.mass_factor;
         let mass: Vec<f64> = self.points.iter().map(|p| p.mass_kg).collect();
         lumped_mass(
             self.par(),
             &self.supports,
             &self.entries,
             &mass,
-            &mut self.node_mass_kg,
+            &mut self.base_mass_kg,
         );
-        if factor != 1.0 {
-            let points = &self.points;
-            let entries = &self.entries;
-            let masses = &mut self.node_mass_kg;
-            masses.par_iter_mut().enumerate().for_each(|(a, m)| {
-                let mut f: f64 = 1.0;
+        self.update_inertia(None);
+    }
+
+    /// m_a = f_a base_a for every node (`only` None) or for the nodes with `only[a]`.
+    fn update_inertia(&mut self, only: Option<&[bool]>) {
+        let factor = self.mass_factor;
+        let points = &self.points;
+        let entries = &self.entries;
+        let base = &self.base_mass_kg;
+        let inertia = |a: usize| {
+            let mut f: f64 = 1.0;
+            if factor != 1.0 {
                 for e in entries.offsets[a] as usize..entries.offsets[a + 1] as usize {
                     let p = &points[entries.point[e] as usize];
                     f = f.max(1.0 + (factor - 1.0) * (1.0 - p.melt_fraction));
                 }
-                *m *= f;
-            });
+            }
+            base[a] * f
+        };
+        match only {
+            None => fill_with(self.par(), &mut self.node_mass_kg, inertia),
+            Some(only) => {
+                for (a, m) in self.node_mass_kg.iter_mut().enumerate() {
+                    if only[a] {
+                        *m = inertia(a);
+                    }
+                }
+            }
         }
     }
 
+    /// After a substep: the inertia factor of the nodes supporting a point whose melt
+    /// fraction changed (the others' factors are unchanged, so their masses are too).
+    fn update_inertia_where_melted(&mut self) {
+        if self.mass_factor == 1.0 {
+            return;
+        }
+        let mut dirty = std::mem::take(&mut self.dirty_node);
+        dirty.clear();
+        dirty.resize(self.node_position_m.len(), false);
+        let mut any = false;
+        for (p, &flag) in self.flags.iter().enumerate() {
+            if flag & MELT_CHANGED != 0 {
+                any = true;
+                for k in self.supports.row(p) {
+                    dirty[self.supports.node[k] as usize] = true;
+                }
+            }
+        }
+        if any {
+            self.update_inertia(Some(&dirty));
+        }
+        self.dirty_node = dirty;
+    }
+
+    /// Every entry's force term and the nodal internal forces from the current stresses.
     fn update_internal_forces(&mut self) {
         let mut sv = std::mem::take(&mut self.stress_volume);
         sv.resize(self.points.len(), Mat3::zeros());
@@ -262,13 +358,26 @@ impl Mechanics {
         fill_with(self.par(), &mut sv, |p| {
             points[p].stress_pa * points[p].volume_m3
         });
-        internal_forces(
+        let supports = &self.supports;
+        let mut terms = std::mem::take(&mut self.entry_force_n);
+        terms.resize(supports.node.len(), [0.0; 3]);
+        let entry_point = &self.entry_point;
+        fill_with(self.par(), &mut terms, |k| {
+            let mut t = [[0.0; 3]];
+            row_forces(
+                &sv[entry_point[k] as usize],
+                &supports.gradient[k..k + 1],
+                &mut t,
+            );
+            t[0]
+        });
+        gather_forces(
             self.par(),
-            &self.supports,
             &self.entries,
-            &sv,
+            &terms,
             &mut self.internal_force_n,
         );
+        self.entry_force_n = terms;
         self.stress_volume = sv;
     }
 
@@ -408,6 +517,7 @@ impl Mechanics {
         // Mass-proportional damping c (1/s), centred in time:
         // v+ = ((1 - c dt/2) v- + dt a) / (1 + c dt/2).
         let c = 0.5 * self.settings.damping_per_s * dt_avg;
+        let clock = self.profile.as_ref().map(|_| std::time::Instant::now());
         let mut du = std::mem::take(&mut self.du);
         for a in 0..n {
             let m = self.node_mass_kg[a];
@@ -425,6 +535,7 @@ impl Mechanics {
                 du[a][d] = dt_s * v[d];
             }
         }
+        self.lap(clock, |p| &mut p.velocity_s);
         let result = self.apply_increments(&du, dt_s);
         self.du = du;
         result
@@ -434,6 +545,7 @@ impl Mechanics {
     /// points, gradients, reconnection, masses, internal forces, work (the kinematic half of
     /// `substep`; tests call it to impose a displacement field).
     pub fn apply_increments(&mut self, du: &[[f64; 3]], dt_s: f64) -> Result<(), MechanicsError> {
+        let clock = self.profile.as_ref().map(|_| std::time::Instant::now());
         let n = self.node_position_m.len();
         for a in 0..n {
             for d in 0..3 {
@@ -441,91 +553,11 @@ impl Mechanics {
                 self.displacement_m[a][d] += du[a][d];
             }
         }
-        // Material points.
-        let models = &self.models;
-        let supports = &self.supports;
-        let mut finv = std::mem::take(&mut self.f_inverse_transpose);
-        finv.resize(self.points.len(), Mat3::identity());
-        let mut limits = std::mem::take(&mut self.limit_s);
-        let (cfl, factor) = (self.settings.cfl, self.mass_factor);
-        let kappa = self.settings.artificial_viscosity;
-        let blend = self.temperature_blend(dt_s);
-        let temperature_start = &self.temperature_start_k;
-        let temperature_end = &self.temperature_end_k;
-        let reference_spacing = &self.reference_spacing_m;
-        let failure = self
-            .points
-            .par_iter_mut()
-            .zip(finv.par_iter_mut().zip(limits.par_iter_mut()))
-            .enumerate()
-            .with_min_len(256)
-            .filter_map(|(p, (point, (fit, limit)))| {
-                if let Some(w) = blend {
-                    point.temperature_k =
-                        temperature_start[p] + w * (temperature_end[p] - temperature_start[p]);
-                }
-                let r = supports.row(p);
-                let result = point
-                    .advance(
-                        &supports.node[r.clone()],
-                        &supports.value[r.clone()],
-                        &supports.gradient[r],
-                        du,
-                        dt_s,
-                        &models[point.material as usize],
-                    )
-                    .and_then(|(f_inc, phase, speed)| {
-                        let h = reference_spacing[p] * point.jacobian.cbrt();
-                        if kappa > 0.0 {
-                            let c = wave_speed(point, &phase, factor);
-                            point.stress_pa += artificial_viscosity::stress(
-                                kappa,
-                                inertial_density(point, factor),
-                                c,
-                                h,
-                                &point.rate,
-                            );
-                        }
-                        *limit = limit_in_phase(
-                            point,
-                            &phase,
-                            reference_spacing[p],
-                            speed,
-                            factor,
-                            cfl,
-                            kappa,
-                        );
-                        f_inc
-                            .try_inverse()
-                            .map(|i| i.transpose())
-                            .ok_or_else(|| "singular dF".to_string())
-                    });
-                match result {
-                    Ok(m) => {
-                        *fit = m;
-                        None
-                    }
-                    Err(cause) => Some((p, cause)),
-                }
-            })
-            .min_by_key(|(p, _)| *p);
-        self.limit_s = limits;
+        let failure = self.advance_points(du, dt_s);
+        let clock = self.lap(clock, |p| &mut p.points_s);
         if let Some((p, cause)) = failure {
-            self.f_inverse_transpose = finv;
             return Err(self.error(p, cause, self.time_s + dt_s));
         }
-        // Push the gradients forward.
-        let entry_point = &self.entry_point;
-        self.supports
-            .gradient
-            .par_iter_mut()
-            .with_min_len(4096)
-            .enumerate()
-            .for_each(|(k, g)| {
-                let m = &finv[entry_point[k] as usize];
-                *g = [0, 1, 2].map(|i| m[(i, 0)] * g[0] + m[(i, 1)] * g[1] + m[(i, 2)] * g[2]);
-            });
-        self.f_inverse_transpose = finv;
         self.time_s += dt_s;
         self.last_step_s = Some(dt_s);
         self.report.substeps += 1;
@@ -535,12 +567,27 @@ impl Mechanics {
             self.report.smallest_step_s.min(dt_s)
         };
         self.report.largest_step_s = self.report.largest_step_s.max(dt_s);
-        self.reconnect_if_needed()?;
-        if self.mass_factor != 1.0 {
-            self.update_mass();
+        let resolved = self.reconnect_if_needed()?;
+        let clock = self.lap(clock, |p| &mut p.reconnect_s);
+        if !resolved {
+            // A re-solve already updated every mass.
+            self.update_inertia_where_melted();
         }
-        let old = self.internal_force_n.clone();
-        self.update_internal_forces();
+        let clock = self.lap(clock, |p| &mut p.mass_s);
+        std::mem::swap(&mut self.previous_force_n, &mut self.internal_force_n);
+        if resolved {
+            self.update_internal_forces();
+        } else {
+            // The entries' terms were written by the point pass.
+            gather_forces(
+                self.par(),
+                &self.entries,
+                &self.entry_force_n,
+                &mut self.internal_force_n,
+            );
+        }
+        let clock = self.lap(clock, |p| &mut p.forces_s);
+        let old = &self.previous_force_n;
         let mut w_int = 0.0;
         let mut w_ext = 0.0;
         for a in 0..n {
@@ -551,22 +598,128 @@ impl Mechanics {
         }
         self.internal_work_j += w_int;
         self.external_work_j += w_ext;
+        self.lap(clock, |p| &mut p.work_s);
+        if let Some(p) = self.profile.as_mut() {
+            p.substeps += 1;
+        }
         Ok(())
     }
 
-    fn reconnect_if_needed(&mut self) -> Result<(), MechanicsError> {
-        let Some(rec) = &self.reconnection else {
-            return Ok(());
+    /// Add the time since `clock` to one profile entry; returns the new clock.
+    fn lap(
+        &mut self,
+        clock: Option<std::time::Instant>,
+        entry: impl Fn(&mut Profile) -> &mut f64,
+    ) -> Option<std::time::Instant> {
+        let (Some(start), Some(profile)) = (clock, self.profile.as_mut()) else {
+            return None;
         };
-        let which: Vec<bool> = self
-            .points
-            .iter()
-            .enumerate()
-            .map(|(p, point)| rec.needs(p, point))
-            .collect();
-        if !which.iter().any(|&w| w) {
-            return Ok(());
+        let now = std::time::Instant::now();
+        *entry(profile) += (now - start).as_secs_f64();
+        Some(now)
+    }
+
+    /// The point pass of a substep (`sweep`): each point is advanced by `du` over `dt_s`
+    /// (temperature from the ramp, artificial viscosity, stable step limit), pushes its
+    /// gradients forward with dF^-T, flags a needed re-solve or a melt-fraction change and
+    /// writes its entries' force terms. Returns the lowest failing point and why.
+    fn advance_points(&mut self, du: &[[f64; 3]], dt_s: f64) -> Option<(usize, String)> {
+        let n_points = self.points.len();
+        let par = self.par();
+        let models = &self.models;
+        let (cfl, factor) = (self.settings.cfl, self.mass_factor);
+        let kappa = self.settings.artificial_viscosity;
+        let blend = self.temperature_blend(dt_s);
+        let temperature_start = &self.temperature_start_k;
+        let temperature_end = &self.temperature_end_k;
+        let reference_spacing = &self.reference_spacing_m;
+        let reconnection = self.reconnection.as_ref();
+        self.limit_s.resize(n_points, f64::INFINITY);
+        self.flags.resize(n_points, 0);
+        let Supports {
+            offsets,
+            node,
+            value,
+            gradient,
+        } = &mut self.supports;
+        self.entry_force_n.resize(node.len(), [0.0; 3]);
+        let (offsets, node, value) = (&offsets[..], &node[..], &value[..]);
+        let work = |block: PointBlock<'_>| -> Option<(usize, String)> {
+            let base = offsets[block.first] as usize;
+            for (i, point) in block.points.iter_mut().enumerate() {
+                let p = block.first + i;
+                let (start, end) = (offsets[p] as usize, offsets[p + 1] as usize);
+                let local = start - base..end - base;
+                if let Some(w) = blend {
+                    point.temperature_k =
+                        temperature_start[p] + w * (temperature_end[p] - temperature_start[p]);
+                }
+                let melt_before = point.melt_fraction;
+                let gradient_row = &mut block.gradient[local.clone()];
+                let (f_inc, phase, speed) = match point.advance(
+                    &node[start..end],
+                    &value[start..end],
+                    gradient_row,
+                    du,
+                    dt_s,
+                    &models[point.material as usize],
+                ) {
+                    Ok(x) => x,
+                    Err(cause) => return Some((p, cause)),
+                };
+                let wave = WaveState::of(point, &phase, reference_spacing[p], factor);
+                if kappa > 0.0 {
+                    point.stress_pa += artificial_viscosity::stress(
+                        kappa,
+                        wave.density_kg_per_m3,
+                        wave.speed_m_per_s,
+                        wave.spacing_m,
+                        &point.rate,
+                    );
+                }
+                block.limit_s[i] = wave.limit(&phase, speed, cfl, kappa);
+                let Some(m) = f_inc.try_inverse().map(|i| i.transpose()) else {
+                    return Some((p, "singular dF".to_string()));
+                };
+                for g in gradient_row.iter_mut() {
+                    *g = [0, 1, 2].map(|i| m[(i, 0)] * g[0] + m[(i, 1)] * g[1] + m[(i, 2)] * g[2]);
+                }
+                let mut flag = 0;
+                if reconnection.is_some_and(|r| r.needs(p, point)) {
+                    flag |= NEEDS_RESOLVE;
+                }
+                if point.melt_fraction != melt_before {
+                    flag |= MELT_CHANGED;
+                }
+                block.flags[i] = flag;
+                row_forces(
+                    &(point.stress_pa * point.volume_m3),
+                    gradient_row,
+                    &mut block.entry_force_n[local],
+                );
+            }
+            None
+        };
+        let block = PointBlock {
+            first: 0,
+            points: &mut self.points,
+            limit_s: &mut self.limit_s,
+            flags: &mut self.flags,
+            gradient,
+            entry_force_n: &mut self.entry_force_n,
+        };
+        for_each_block(par, offsets, block, &work)
+    }
+
+    /// Re-solve the points flagged by the last point pass; true if any was.
+    fn reconnect_if_needed(&mut self) -> Result<bool, MechanicsError> {
+        let Some(rec) = &self.reconnection else {
+            return Ok(false);
+        };
+        if !self.flags.iter().any(|&f| f & NEEDS_RESOLVE != 0) {
+            return Ok(false);
         }
+        let which: Vec<bool> = self.flags.iter().map(|&f| f & NEEDS_RESOLVE != 0).collect();
         let par = self.settings.parallelism;
         match rec.resolve(
             par,
@@ -581,7 +734,7 @@ impl Mechanics {
                 self.entries = node_entries(&self.supports, self.node_position_m.len());
                 self.entry_point = entry_points(&self.supports);
                 self.update_mass();
-                Ok(())
+                Ok(true)
             }
             Err((p, failure)) => Err(self.error(
                 p,
@@ -621,7 +774,9 @@ impl Mechanics {
         let end = self.time_s + duration_s;
         let mut taken = 0;
         while self.time_s < end - 1e-12 * duration_s.abs().max(1e-300) {
+            let clock = self.profile.as_ref().map(|_| std::time::Instant::now());
             let (stable, p) = self.stable_step();
+            self.lap(clock, |p| &mut p.stable_s);
             if !(stable > 0.0 && stable.is_finite()) {
                 return Err(self.error(
                     p,
@@ -640,6 +795,19 @@ impl Mechanics {
             };
             self.substep(dt)?;
             taken += 1;
+        }
+        if let Some(profile) = &self.profile {
+            eprintln!(
+                "{}",
+                profile.summary(self.points.len(), self.supports.node.len())
+            );
+            let (lo, _) = self.stable_step();
+            let mut bins = [0usize; 8];
+            for &l in &self.limit_s {
+                let b = ((l / lo).log2().floor().max(0.0) as usize).min(7);
+                bins[b] += 1;
+            }
+            eprintln!("limit histogram (log2 of limit / min): {bins:?}");
         }
         Ok(taken)
     }

@@ -63,17 +63,55 @@ pub fn limit_in_phase(
     cfl: f64,
     artificial_kappa: f64,
 ) -> f64 {
-    let (bulk, shear) = phase.wave_moduli(point.jacobian);
-    let rho = inertial_density(point, mass_factor);
-    let c = ((bulk + 4.0 / 3.0 * shear) / rho).sqrt();
-    let h = reference_spacing_m * point.jacobian.cbrt();
-    let mut dt = h / (c + speed_m_per_s);
-    let viscosity = phase.melt_fraction * phase.viscosity_pa_s
-        + super::artificial_viscosity::viscosity(artificial_kappa, rho, c, h);
-    if viscosity > 0.0 {
-        dt = dt.min(h * h * rho / (2.0 * 4.0 / 3.0 * viscosity));
+    let wave = WaveState::of(point, phase, reference_spacing_m, mass_factor);
+    wave.limit(phase, speed_m_per_s, cfl, artificial_kappa)
+}
+
+/// What the stable step and the artificial viscosity need of a point in its phase state,
+/// evaluated once per point and substep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WaveState {
+    /// Inertial density (mass-scaled in the solid fraction), kg/m^3.
+    pub density_kg_per_m3: f64,
+    /// sqrt((K_t + 4/3 G) / rho_inertial), m/s.
+    pub speed_m_per_s: f64,
+    /// Current spacing h_0 J^(1/3), m.
+    pub spacing_m: f64,
+}
+
+impl WaveState {
+    pub fn of(
+        point: &PointState,
+        phase: &PhaseState,
+        reference_spacing_m: f64,
+        mass_factor: f64,
+    ) -> WaveState {
+        let (bulk, shear) = phase.wave_moduli(point.jacobian);
+        let rho = inertial_density(point, mass_factor);
+        WaveState {
+            density_kg_per_m3: rho,
+            speed_m_per_s: ((bulk + 4.0 / 3.0 * shear) / rho).sqrt(),
+            spacing_m: reference_spacing_m * point.jacobian.cbrt(),
+        }
     }
-    cfl * dt
+
+    /// The stable step limit (module doc) for a point moving at `speed_m_per_s`, s.
+    pub fn limit(
+        &self,
+        phase: &PhaseState,
+        speed_m_per_s: f64,
+        cfl: f64,
+        artificial_kappa: f64,
+    ) -> f64 {
+        let (rho, c, h) = (self.density_kg_per_m3, self.speed_m_per_s, self.spacing_m);
+        let mut dt = h / (c + speed_m_per_s);
+        let viscosity = phase.melt_fraction * phase.viscosity_pa_s
+            + super::artificial_viscosity::viscosity(artificial_kappa, rho, c, h);
+        if viscosity > 0.0 {
+            dt = dt.min(h * h * rho / (2.0 * 4.0 / 3.0 * viscosity));
+        }
+        cfl * dt
+    }
 }
 
 /// Dilatational wave speed of the solid at temperature `t_k` and J = J_th (stress free), m/s.
