@@ -245,7 +245,12 @@ impl PhaseState {
         let alpha = self.melt_fraction;
         let je = j / self.thermal_volume_ratio;
         let solid_bulk = 0.5 * self.bulk_pa * (je + 1.0 / je);
-        let fluid_bulk = self.tait_c_pa * (self.fluid_volume_ratio / j).powf(self.tait_gamma);
+        // Skipped in the pure solid (a pow per point and substep): alpha * fluid_bulk is 0.
+        let fluid_bulk = if alpha > 0.0 {
+            self.tait_c_pa * (self.fluid_volume_ratio / j).powf(self.tait_gamma)
+        } else {
+            0.0
+        };
         (
             (1.0 - alpha) * solid_bulk + alpha * fluid_bulk,
             (1.0 - alpha) * self.shear_pa,
