@@ -129,7 +129,7 @@ struct Profile {
 }
 
 impl Profile {
-    fn summary(&self, n_points: usize, n_entries: usize) -> String {
+    fn summary(&self, n_points: usize, n_entries: usize, report: &MechanicsReport) -> String {
         let per = 1e3 / self.substeps.max(1) as f64;
         let total = self.stable_s
             + self.velocity_s
@@ -139,10 +139,12 @@ impl Profile {
             + self.forces_s
             + self.work_s;
         format!(
-            "mechanics profile: {} points, {} support entries, {} substeps, ms per substep: total {:.3} = stable step {:.3} + velocity {:.3} + points {:.3} ({:.3} us per point) + reconnect {:.3} + mass {:.3} + forces {:.3} + work {:.3}",
+            "mechanics profile: {} points, {} support entries, {} substeps, {} re-solve events ({} points), ms per substep: total {:.3} = stable step {:.3} + velocity {:.3} + points {:.3} ({:.3} us per point) + reconnect {:.3} + mass {:.3} + forces {:.3} + work {:.3}",
             n_points,
             n_entries,
             self.substeps,
+            report.reconnections,
+            report.resolved_points,
             total * per,
             self.stable_s * per,
             self.velocity_s * per,
@@ -799,7 +801,7 @@ impl Mechanics {
         if let Some(profile) = &self.profile {
             eprintln!(
                 "{}",
-                profile.summary(self.points.len(), self.supports.node.len())
+                profile.summary(self.points.len(), self.supports.node.len(), &self.report)
             );
             let (lo, _) = self.stable_step();
             let mut bins = [0usize; 8];
