@@ -11,7 +11,7 @@
 //! point into its own rows while its gradients are in cache, then `gather_forces`): the same
 //! terms added in the same order as `internal_forces`, so bit-identical to it.
 
-use super::tensor::Mat3;
+use super::tensor::{mat_vec, Mat3};
 use crate::kernel::build::NodeEntries;
 use crate::kernel::discretization::Supports;
 use crate::kernel::heat::parallel::{fill_with, Parallelism};
@@ -61,7 +61,7 @@ pub fn internal_forces(
 pub fn row_forces(stress_volume: &Mat3, gradient: &[[f64; 3]], out: &mut [[f64; 3]]) {
     let s = stress_volume;
     for (o, g) in out.iter_mut().zip(gradient) {
-        *o = [0, 1, 2].map(|i| s[(i, 0)] * g[0] + s[(i, 1)] * g[1] + s[(i, 2)] * g[2]);
+        *o = mat_vec(s, g);
     }
 }
 

@@ -149,48 +149,60 @@ impl Reconnection {
         // An unbounded box: moved points are never "on a face" (that restriction is for the
         // heat fluxes' surface points).
         let shape = ShapeFunctions::new(node_position_m, [-inf; 3], [inf; 3], self.params);
-        let work = |scratch: &mut Scratch, p: usize| -> Result<Option<Row>, (usize, LmeFailure)> {
-            if !which[p] {
-                return Ok(None);
-            }
+        // Only the flagged points are solved (usually one or two per event); the other rows
+        // are copied in runs.
+        let chosen: Vec<usize> = (0..points.len()).filter(|&p| which[p]).collect();
+        let work = |scratch: &mut Scratch, &p: &usize| -> Result<Row, (usize, LmeFailure)> {
             self.solve_point(&shape, p, &points[p], scratch)
-                .map(Some)
                 .map_err(|e| (p, e))
         };
-        let rows: Vec<Result<Option<Row>, (usize, LmeFailure)>> = match par {
+        let rows: Vec<Result<Row, (usize, LmeFailure)>> = match par {
             Parallelism::Serial => {
                 let mut scratch = Scratch::default();
-                (0..points.len()).map(|p| work(&mut scratch, p)).collect()
+                chosen.iter().map(|p| work(&mut scratch, p)).collect()
             }
-            Parallelism::Rayon => (0..points.len())
-                .into_par_iter()
-                .map_init(Scratch::default, work)
-                .collect(),
+            Parallelism::Rayon => chosen.par_iter().map_init(Scratch::default, work).collect(),
         };
         let mut new = Supports {
-            offsets: vec![0],
-            ..Default::default()
+            offsets: Vec::with_capacity(supports.offsets.len()),
+            node: Vec::with_capacity(supports.node.len()),
+            value: Vec::with_capacity(supports.value.len()),
+            gradient: Vec::with_capacity(supports.gradient.len()),
         };
+        new.offsets.push(0);
         let mut count = 0;
-        for (p, row) in rows.into_iter().enumerate() {
-            match row? {
-                Some((node, value, gradient)) => {
-                    new.node.extend_from_slice(&node);
-                    new.value.extend_from_slice(&value);
-                    new.gradient.extend_from_slice(&gradient);
-                    points[p].since_solve = super::tensor::Mat3::identity();
-                    count += 1;
-                }
-                None => {
-                    let r = supports.row(p);
-                    new.node.extend_from_slice(&supports.node[r.clone()]);
-                    new.value.extend_from_slice(&supports.value[r.clone()]);
-                    new.gradient.extend_from_slice(&supports.gradient[r]);
-                }
-            }
+        let mut next = 0;
+        for (&p, row) in chosen.iter().zip(rows) {
+            let (node, value, gradient) = row?;
+            copy_rows(supports, next..p, &mut new);
+            new.node.extend_from_slice(&node);
+            new.value.extend_from_slice(&value);
+            new.gradient.extend_from_slice(&gradient);
             new.offsets.push(new.node.len() as u32);
+            points[p].since_solve = super::tensor::Mat3::identity();
+            count += 1;
+            next = p + 1;
         }
+        copy_rows(supports, next..points.len(), &mut new);
         *supports = new;
         Ok(count)
     }
+}
+
+/// Append rows `rows` of `from` to `to` unchanged (one copy per array).
+fn copy_rows(from: &Supports, rows: std::ops::Range<usize>, to: &mut Supports) {
+    if rows.is_empty() {
+        return;
+    }
+    let (first, last) = (from.offsets[rows.start], from.offsets[rows.end]);
+    let entries = first as usize..last as usize;
+    let base = to.node.len() as u32;
+    to.node.extend_from_slice(&from.node[entries.clone()]);
+    to.value.extend_from_slice(&from.value[entries.clone()]);
+    to.gradient.extend_from_slice(&from.gradient[entries]);
+    to.offsets.extend(
+        from.offsets[rows.start + 1..=rows.end]
+            .iter()
+            .map(|&o| base + (o - first)),
+    );
 }

@@ -27,7 +27,7 @@ use super::points::PointState;
 use super::reconnect::Reconnection;
 use super::stable_step::{point_limit, solid_wave_speed, WaveState};
 use super::sweep::{for_each_block, PointBlock, MELT_CHANGED, NEEDS_RESOLVE};
-use super::tensor::{von_mises, Mat3};
+use super::tensor::{mat_vec, von_mises, Mat3};
 use super::{MassScaling, MechanicsError, MechanicsSettings};
 use crate::kernel::build::{node_entries, NodeEntries};
 use crate::kernel::discretization::{Discretization, Supports};
@@ -684,7 +684,7 @@ impl Mechanics {
                     return Some((p, "singular dF".to_string()));
                 };
                 for g in gradient_row.iter_mut() {
-                    *g = [0, 1, 2].map(|i| m[(i, 0)] * g[0] + m[(i, 1)] * g[1] + m[(i, 2)] * g[2]);
+                    *g = mat_vec(&m, g);
                 }
                 let mut flag = 0;
                 if reconnection.is_some_and(|r| r.needs(p, point)) {
