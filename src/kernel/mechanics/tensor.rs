@@ -40,9 +40,39 @@ pub fn to_rows(a: &Mat3) -> [f64; 9] {
     ]
 }
 
-/// Frobenius norm of A - I.
+/// Frobenius norm of A - I. Written out (it runs for every point every substep) in the order
+/// of nalgebra's `norm()`: column sums (x^2 + y^2) + z^2 added to 0 column by column, so the
+/// value is the same to the bit.
 pub fn distance_from_identity(a: &Mat3) -> f64 {
-    (a - Mat3::identity()).norm()
+    let mut sum = 0.0;
+    for j in 0..3 {
+        let identity = |i: usize| if i == j { 1.0 } else { 0.0 };
+        let x = a[(0, j)] - identity(0);
+        let y = a[(1, j)] - identity(1);
+        let z = a[(2, j)] - identity(2);
+        sum += x * x + y * y + z * z;
+    }
+    sum.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_from_identity_is_nalgebras_norm_to_the_bit() {
+        let mut x = 0.123_f64;
+        for _ in 0..1000 {
+            let a = Mat3::from_fn(|_, _| {
+                x = (x * 7.31 + 0.377).fract();
+                1.0 + 1e-3 * (x - 0.5)
+            });
+            assert_eq!(
+                distance_from_identity(&a).to_bits(),
+                (a - Mat3::identity()).norm().to_bits()
+            );
+        }
+    }
 }
 
 /// A v, rows summed left to right (written out: `[0, 1, 2].map` was not inlined in the
