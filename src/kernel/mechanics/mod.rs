@@ -14,9 +14,10 @@
 //! `conditions` (face conditions, dead loads), `forces` (lumped mass, internal forces),
 //! `points` (material point update: position, dF, F, J, volume, density, stress, push-forward
 //! of the gradients), `reconnect` (support search and LME re-solve at the moved points),
-//! `stable_step` (CFL step from the current sound speeds, mass scaling), `solver` (the state
-//! and the substep that ties them together, energies), `current_configuration` (the moved
-//! body handed to heat: point volumes and gradients, surface positions and Nanson areas).
+//! `stable_step` (CFL step from the current sound speeds, mass scaling), `sweep` (the
+//! substep's parallel pass over points and their support rows), `solver` (the state and the
+//! substep that ties them together, energies), `current_configuration` (the moved body handed
+//! to heat: point volumes and gradients, surface positions and Nanson areas).
 //!
 //! Temperatures are frozen during mechanical substeps (set with `set_nodal_temperatures`); the
 //! caller (the staggered loop in `kernel::run`) advances heat in between.
@@ -32,6 +33,7 @@ pub mod points;
 pub mod reconnect;
 pub mod solver;
 pub mod stable_step;
+pub mod sweep;
 pub mod tensor;
 
 pub use conditions::ExternalLoads;
