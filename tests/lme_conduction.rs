@@ -232,6 +232,47 @@ fn run(
     )
 }
 
+/// Largest errors a parameter set must stay within (see the measured values at each test).
+struct Bounds {
+    fine_h1: f64,
+    patch_h1: f64,
+    graded_patch_h1: f64,
+    /// Smallest observed H1 order from 8^3 to 16^3 cells, when asserted.
+    h1_order: Option<f64>,
+}
+
+/// Steady manufactured conduction and the linear patch test on uniform 8^3 and 16^3 grids and
+/// a graded octree, with the shared bounds (L2 order > 1.9, fine L2 < 3e-3, graded L2 < 2e-2)
+/// and the parameter set's own.
+fn check_convergence(lme: LmeParams, bounds: Bounds) {
+    let n = hotm::kernel::build::DEFAULT_POINTS_PER_CELL_EDGE;
+    let coarse = run(8, 0, lme, n);
+    let fine = run(16, 0, lme, n);
+    let order = (coarse.2 / fine.2).log2();
+    eprintln!("uniform 8 {coarse:?}\nuniform 16 {fine:?}\nL2 order {order:.2}");
+    assert!(order > 1.9, "L2 order {order}");
+    assert!(fine.2 < 3e-3, "L2 error {}", fine.2);
+    if let Some(min_order) = bounds.h1_order {
+        let h1_order = (coarse.3 / fine.3).log2();
+        assert!(h1_order > min_order, "H1 order {h1_order}");
+    }
+    assert!(fine.3 < bounds.fine_h1, "H1 error {}", fine.3);
+    assert!(
+        coarse.5 < bounds.patch_h1 && fine.5 < bounds.patch_h1,
+        "patch H1 errors {} {}",
+        coarse.5,
+        fine.5
+    );
+    let graded = run(4, 2, lme, n);
+    eprintln!("graded {graded:?}");
+    assert!(graded.2 < 2e-2, "graded L2 error {}", graded.2);
+    assert!(
+        graded.5 < bounds.graded_patch_h1,
+        "graded patch H1 error {}",
+        graded.5
+    );
+}
+
 /// Gamma 1.8, tol 1e-4, 2 Gauss points per edge (the defaults until 2026-12-14), measured:
 /// uniform 8^3 -> 16^3 cells: e_L2 1.13e-2 -> 2.75e-3 (order 2.0), e_H1 2.7e-2 -> 1.07e-2,
 /// patch-test e_H1 2.3e-4 -> 1.7e-4 (the quadrature error of smooth LME functions).
@@ -244,24 +285,15 @@ fn gamma_1_8_converges_and_passes_the_patch_test() {
         gamma: 1.8,
         tolerance: 1e-4,
     };
-    let n = hotm::kernel::build::DEFAULT_POINTS_PER_CELL_EDGE;
-    let coarse = run(8, 0, lme, n);
-    let fine = run(16, 0, lme, n);
-    let order = (coarse.2 / fine.2).log2();
-    eprintln!("uniform 8 {coarse:?}\nuniform 16 {fine:?}\nL2 order {order:.2}");
-    assert!(order > 1.9, "L2 order {order}");
-    assert!(fine.2 < 3e-3, "L2 error {}", fine.2);
-    assert!(fine.3 < 1.2e-2, "H1 error {}", fine.3);
-    assert!(
-        coarse.5 < 3e-4 && fine.5 < 3e-4,
-        "patch H1 errors {} {}",
-        coarse.5,
-        fine.5
+    check_convergence(
+        lme,
+        Bounds {
+            fine_h1: 1.2e-2,
+            patch_h1: 3e-4,
+            graded_patch_h1: 2.5e-2,
+            h1_order: None,
+        },
     );
-    let graded = run(4, 2, lme, n);
-    eprintln!("graded {graded:?}");
-    assert!(graded.2 < 2e-2, "graded L2 error {}", graded.2);
-    assert!(graded.5 < 2.5e-2, "graded patch H1 error {}", graded.5);
 }
 
 /// The defaults (gamma 10 with the support floor R = h, i.e. the leaf's own nodes; 2 Gauss
@@ -274,26 +306,15 @@ fn gamma_1_8_converges_and_passes_the_patch_test() {
 fn defaults_converge_and_pass_the_patch_test() {
     let lme = LmeParams::default();
     assert_eq!(lme.gamma, hotm::kernel::lme::DEFAULT_GAMMA);
-    let n = hotm::kernel::build::DEFAULT_POINTS_PER_CELL_EDGE;
-    let coarse = run(8, 0, lme, n);
-    let fine = run(16, 0, lme, n);
-    let order = (coarse.2 / fine.2).log2();
-    eprintln!("uniform 8 {coarse:?}\nuniform 16 {fine:?}\nL2 order {order:.2}");
-    assert!(order > 1.9, "L2 order {order}");
-    assert!(fine.2 < 3e-3, "L2 error {}", fine.2);
-    let h1_order = (coarse.3 / fine.3).log2();
-    assert!(h1_order > 0.9, "H1 order {h1_order}");
-    assert!(fine.3 < 3.2e-2, "H1 error {}", fine.3);
-    assert!(
-        coarse.5 < 1e-9 && fine.5 < 1e-9,
-        "patch H1 errors {} {}",
-        coarse.5,
-        fine.5
+    check_convergence(
+        lme,
+        Bounds {
+            fine_h1: 3.2e-2,
+            patch_h1: 1e-9,
+            graded_patch_h1: 3e-2,
+            h1_order: Some(0.9),
+        },
     );
-    let graded = run(4, 2, lme, n);
-    eprintln!("graded {graded:?}");
-    assert!(graded.2 < 2e-2, "graded L2 error {}", graded.2);
-    assert!(graded.5 < 3e-2, "graded patch H1 error {}", graded.5);
 }
 
 /// `HOTM_LONG=1 cargo test --release --test lme_conduction -- --nocapture study`
