@@ -493,6 +493,35 @@ pub fn check_scene_parts(p: &SceneParts, out: &mut Vec<Diagnostic>) {
     }
     if let Some(off) = p.mechanics_off {
         check_mechanical_outputs(p.outputs, off, out);
+        warn_ignored_mechanical_faces(p.boundaries, off, out);
+    }
+}
+
+/// With `physics { mechanics = off }`, a `fixed` or `roller` face has no effect: a warning (the
+/// thermal run is still well defined), pointing at the condition and at the `off`.
+fn warn_ignored_mechanical_faces(
+    boundaries: &[BoundaryValue],
+    off: Span,
+    out: &mut Vec<Diagnostic>,
+) {
+    for b in boundaries {
+        if let Some(face) = &b.mechanics {
+            if face.value == crate::plan::MechanicalFace::Free {
+                continue;
+            }
+            out.push(
+                Diagnostic::warning(
+                    Code::PhysicsConflict,
+                    "this mechanical condition is ignored: the recipe turns mechanics off",
+                    face.span,
+                    "no effect without mechanics",
+                )
+                .with_label(off, "mechanics turned off here")
+                .with_help(
+                    "remove the condition, or let mechanics run (`physics { mechanics = auto }`)",
+                ),
+            );
+        }
     }
 }
 
