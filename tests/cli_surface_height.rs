@@ -75,6 +75,8 @@ fn surface_height_csv_png_and_mechanics_summary() {
     for key in [
         "max_surface_rise_m",
         "max_von_mises_pa",
+        "peak_surface_rise_m",
+        "peak_von_mises_pa",
         "thermal_steps",
         "substeps",
         "smallest_substep_s",
@@ -104,6 +106,9 @@ fn surface_height_csv_png_and_mechanics_summary() {
     assert!(number("mass_scaling_factor") >= 1.0);
     let rise = number("max_surface_rise_m");
     assert!(rise > 0.0);
+    // The peaks over the run bound the end-of-run values.
+    assert!(number("peak_surface_rise_m") >= rise);
+    assert!(number("peak_von_mises_pa") >= number("max_von_mises_pa"));
 
     // Along the centreline y = 0.15 mm: distance from the track's start, x = 0.15 mm + d,
     // reaching 5 spot radii (250 um, clipped to the body's x in [0, 0.4] mm) each way.

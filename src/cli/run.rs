@@ -857,11 +857,13 @@ fn human_summary(s: &Summary) -> String {
     if let Some(m) = &s.mechanics {
         let _ = writeln!(
             out,
-            "  mechanics: {} substeps (mass scaling {:.0}), max surface rise {:.3} um, max von Mises {:.1} MPa, kinetic/internal {:.1e}, mass error {:.1e}, wall {:.2} s",
+            "  mechanics: {} substeps (mass scaling {:.0}), surface rise {:.3} um at the end ({:.3} um peak), von Mises {:.1} MPa at the end ({:.1} MPa peak), kinetic/internal {:.1e}, mass error {:.1e}, wall {:.2} s",
             m.substeps,
             m.mass_scaling_factor,
             m.max_surface_rise_m * 1e6,
+            m.peak_surface_rise_m * 1e6,
             m.max_von_mises_pa * 1e-6,
+            m.peak_von_mises_pa * 1e-6,
             m.kinetic_to_internal_ratio,
             m.mass_error,
             m.wall_time_s

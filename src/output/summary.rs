@@ -67,10 +67,15 @@ pub struct LeftOutSummary {
 /// What the mechanics did (present only when the plan runs mechanics).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MechanicsSummary {
-    /// Largest upward displacement of the top face, m.
+    /// Largest upward displacement of a top-face node at the end, m.
     pub max_surface_rise_m: f64,
     /// Largest von Mises stress at a material point at the end, Pa.
     pub max_von_mises_pa: f64,
+    /// The same two over the run (sampled at the end of every thermal step), m and Pa.
+    #[serde(default)]
+    pub peak_surface_rise_m: f64,
+    #[serde(default)]
+    pub peak_von_mises_pa: f64,
     /// Thermal steps and the mechanical substeps inside them.
     pub thermal_steps: usize,
     pub substeps: usize,
@@ -235,6 +240,8 @@ impl Summary {
             mechanics: results.mechanics.as_ref().map(|m| MechanicsSummary {
                 max_surface_rise_m: m.max_surface_rise_m,
                 max_von_mises_pa: m.max_von_mises_pa,
+                peak_surface_rise_m: m.peak_surface_rise_m,
+                peak_von_mises_pa: m.peak_von_mises_pa,
                 thermal_steps: results.counts.steps,
                 substeps: m.substeps,
                 smallest_substep_s: m.smallest_step_s,
@@ -271,6 +278,8 @@ impl Summary {
         if let Some(m) = &self.mechanics {
             check("mechanics.max_surface_rise_m", m.max_surface_rise_m);
             check("mechanics.max_von_mises_pa", m.max_von_mises_pa);
+            check("mechanics.peak_surface_rise_m", m.peak_surface_rise_m);
+            check("mechanics.peak_von_mises_pa", m.peak_von_mises_pa);
             check(
                 "mechanics.kinetic_to_internal_ratio",
                 m.kinetic_to_internal_ratio,

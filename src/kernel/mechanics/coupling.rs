@@ -150,14 +150,17 @@ pub fn follow_thermal_step(
     // Land exactly on the step's end temperatures (stresses, masses, forces refreshed).
     mech.set_nodal_temperatures(temperature_k).map_err(fail)?;
     check_point_set(mech, step)?;
+    let (rise_m, von_mises_pa) = (mech.max_surface_rise(), mech.max_von_mises());
+    mech.report.peak_surface_rise_m = mech.report.peak_surface_rise_m.max(rise_m);
+    mech.report.peak_von_mises_pa = mech.report.peak_von_mises_pa.max(von_mises_pa);
     mech.report.wall_time_s += started.elapsed().as_secs_f64();
     if std::env::var("HOTM_DEBUG_MECHANICS").is_ok() {
         eprintln!(
             "mechanics: step {step} t {:.4e} s substeps {} rise {:.3e} m von Mises {:.3e} Pa KE {:.3e} J stored {:.3e} J resolved {}",
             mech.time_s,
             mech.report.substeps,
-            mech.max_surface_rise(),
-            mech.max_von_mises(),
+            rise_m,
+            von_mises_pa,
             mech.kinetic_energy(),
             mech.stored_energy(),
             mech.report.resolved_points

@@ -54,10 +54,16 @@ pub struct MechanicsReport {
     pub kinetic_to_internal_ratio: f64,
     pub internal_work_j: f64,
     pub external_work_j: f64,
-    /// Largest upward displacement of a top-face node, m.
+    /// Largest upward displacement of a top-face node at the end, m.
     pub max_surface_rise_m: f64,
-    /// Largest von Mises stress of a material point, Pa.
+    /// Largest von Mises stress of a material point at the end, Pa.
     pub max_von_mises_pa: f64,
+    /// `max_surface_rise_m` over the run (sampled at the end of every thermal step), m.
+    #[serde(default)]
+    pub peak_surface_rise_m: f64,
+    /// `max_von_mises_pa` over the run (sampled at the end of every thermal step), Pa.
+    #[serde(default)]
+    pub peak_von_mises_pa: f64,
     /// |sum m_p - initial| / initial.
     pub mass_error: f64,
     /// Wall time spent in the mechanics (set-up and every substep, with the reconnections
@@ -889,6 +895,8 @@ impl Mechanics {
         r.external_work_j = self.external_work_j;
         r.max_surface_rise_m = self.max_surface_rise();
         r.max_von_mises_pa = self.max_von_mises();
+        r.peak_surface_rise_m = r.peak_surface_rise_m.max(r.max_surface_rise_m);
+        r.peak_von_mises_pa = r.peak_von_mises_pa.max(r.max_von_mises_pa);
         r.mass_error = (self.total_mass() - self.initial_mass_kg).abs() / self.initial_mass_kg;
         self.report = r.clone();
         r
