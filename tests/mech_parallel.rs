@@ -15,19 +15,23 @@ use mech_common::*;
 
 const MASS_FACTOR: f64 = 10.0;
 
-fn heated(parallelism: Parallelism) -> Mechanics {
+/// A plate fixed at its bottom whose material melts between 450 and 650 K.
+fn plate_plan() -> hotm::plan::Plan {
     let mut material = elastic_material(200e9, 0.3, 1.5e-5, 8000.0);
     material.solidus_k = 450.0;
     material.liquidus_k = 650.0;
-    let plan = box_plan(
+    box_plan(
         [0.0, 0.0, -0.2e-3],
         [0.3e-3, 0.3e-3, 0.0],
         50e-6,
         material,
         faces([Free, Free, Free, Free, Fixed, Free]),
-    );
-    let (disc, eval) = discretize(&plan);
-    let settings = MechanicsSettings {
+    )
+}
+
+/// Mass scaling, frequent re-solves and artificial viscosity: every cached path is exercised.
+fn settings(parallelism: Parallelism) -> MechanicsSettings {
+    MechanicsSettings {
         mass_scaling: MassScaling::Factor {
             factor: MASS_FACTOR,
         },
@@ -35,7 +39,13 @@ fn heated(parallelism: Parallelism) -> Mechanics {
         artificial_viscosity: 0.1,
         parallelism,
         ..Default::default()
-    };
+    }
+}
+
+fn heated(parallelism: Parallelism) -> Mechanics {
+    let plan = plate_plan();
+    let (disc, eval) = discretize(&plan);
+    let settings = settings(parallelism);
     let mut mech = mechanics(&plan, &disc, &eval, settings);
     // Three "thermal steps" heating a spot at the top centre to 300 + 150, 300, 450 K peaks.
     for peak_k in [150.0, 300.0, 450.0] {
@@ -113,25 +123,9 @@ fn serial_and_rayon_agree_to_the_bit_and_masses_match_a_fresh_sum() {
 
 #[test]
 fn masses_kept_incrementally_match_a_fresh_sum() {
-    let mut material = elastic_material(200e9, 0.3, 1.5e-5, 8000.0);
-    material.solidus_k = 450.0;
-    material.liquidus_k = 650.0;
-    let plan = box_plan(
-        [0.0, 0.0, -0.2e-3],
-        [0.3e-3, 0.3e-3, 0.0],
-        50e-6,
-        material,
-        faces([Free, Free, Free, Free, Fixed, Free]),
-    );
+    let plan = plate_plan();
     let (disc, eval) = discretize(&plan);
-    let settings = MechanicsSettings {
-        mass_scaling: MassScaling::Factor {
-            factor: MASS_FACTOR,
-        },
-        reconnect_fraction: 0.002,
-        artificial_viscosity: 0.1,
-        ..Default::default()
-    };
+    let settings = settings(Parallelism::default());
     let mut mech = mechanics(&plan, &disc, &eval, settings);
     let nodal: Vec<f64> = disc
         .nodes

@@ -323,42 +323,14 @@ fn constrained_block_heated_and_cooled_caps_at_yield_and_keeps_a_tensile_residua
 /// 10 % margin for the artificial viscosity's rate term that `hotm run` adds, kappa 0.1).
 #[test]
 fn hotm_run_writes_the_plastic_strain_field_and_caps_the_stress() {
-    use hotm::plan::MechanicalFace::Fixed;
     use hotm::plan::*;
     let sigma_y = 50e6;
     let end_s = 0.1e-3;
-    let mut plan = box_plan(
-        [0.0, 0.0, -0.3e-3],
-        [0.6e-3, 0.3e-3, 0.0],
-        50e-6,
+    let plan = heated_plate(
         plastic_material(Table::constant(sigma_y), 0.0, 1.5e-5),
-        faces([Free, Free, Free, Free, Fixed, Free]),
-    );
-    plan.laser = Laser {
-        power_w: 60.0,
-        radius_m: 100e-6,
-        absorptivity: 0.3,
-        profile: Profile::Gaussian,
-    };
-    plan.scan = Scan {
-        segments: vec![Segment {
-            from: [0.2e-3, 0.15e-3, 0.0],
-            to: [0.4e-3, 0.15e-3, 0.0],
-            start_s: 0.0,
-            end_s,
-            power_w: 60.0,
-            laser_on: true,
-        }],
         end_s,
-        laser_on_length_m: 0.2e-3,
-        region_outlines_m: vec![],
-    };
-    plan.time.end_s = end_s;
-    plan.physics.on = vec![Operator::Conduction, Operator::Laser, Operator::Mechanics];
-    plan.outputs.fields = Some(FieldsOutput {
-        every_s: end_s,
-        vars: vec![FieldVar::PlasticStrain, FieldVar::Stress],
-    });
+        vec![FieldVar::PlasticStrain, FieldVar::Stress],
+    );
     let folder = std::env::temp_dir().join(format!("hotm-plasticity-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&folder);
     std::fs::create_dir_all(&folder).unwrap();

@@ -873,41 +873,8 @@ fn killed_run_leaves_a_valid_series() {
 /// A 0.6 x 0.3 x 0.3 mm elastic plate (E 200 GPa, nu 0.3, a 1.5e-5/K, never melts), fixed
 /// bottom, heated by a 60 W Gaussian beam for `end_s`, with field snapshots of `vars`.
 fn heated_plate_with_fields(end_s: f64, vars: Vec<hotm::plan::FieldVar>) -> hotm::plan::Plan {
-    use hotm::plan::MechanicalFace::{Fixed, Free};
-    use hotm::plan::*;
-    let mut plan = mech_common::box_plan(
-        [0.0, 0.0, -0.3e-3],
-        [0.6e-3, 0.3e-3, 0.0],
-        50e-6,
-        mech_common::elastic_material(200e9, 0.3, 1.5e-5, 8000.0),
-        mech_common::faces([Free, Free, Free, Free, Fixed, Free]),
-    );
-    plan.laser = Laser {
-        power_w: 60.0,
-        radius_m: 100e-6,
-        absorptivity: 0.3,
-        profile: Profile::Gaussian,
-    };
-    plan.scan = Scan {
-        segments: vec![Segment {
-            from: [0.2e-3, 0.15e-3, 0.0],
-            to: [0.4e-3, 0.15e-3, 0.0],
-            start_s: 0.0,
-            end_s,
-            power_w: 60.0,
-            laser_on: true,
-        }],
-        end_s,
-        laser_on_length_m: 0.2e-3,
-        region_outlines_m: vec![],
-    };
-    plan.time.end_s = end_s;
-    plan.physics.on = vec![Operator::Conduction, Operator::Laser, Operator::Mechanics];
-    plan.outputs.fields = Some(FieldsOutput {
-        every_s: end_s,
-        vars,
-    });
-    plan
+    let material = mech_common::elastic_material(200e9, 0.3, 1.5e-5, 8000.0);
+    mech_common::heated_plate(material, end_s, vars)
 }
 
 /// `hotm run plan.json --out DIR --json`: the summary.

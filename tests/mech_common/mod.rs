@@ -169,3 +169,43 @@ pub fn plane_velocity(mech: &Mechanics, x_m: f64, axis: usize) -> f64 {
     }
     sum / count
 }
+
+/// A 0.6 x 0.3 x 0.3 mm plate of `material` with a fixed bottom, heated by a 60 W Gaussian
+/// beam (radius 100 um, absorptivity 0.3) moving 0.2 mm along y = 0.15 mm for `end_s`, with
+/// conduction, the laser and the mechanics on and field snapshots of `vars` at `end_s`.
+pub fn heated_plate(material: Material, end_s: f64, vars: Vec<FieldVar>) -> Plan {
+    use MechanicalFace::{Fixed, Free};
+    let mut plan = box_plan(
+        [0.0, 0.0, -0.3e-3],
+        [0.6e-3, 0.3e-3, 0.0],
+        50e-6,
+        material,
+        faces([Free, Free, Free, Free, Fixed, Free]),
+    );
+    plan.laser = Laser {
+        power_w: 60.0,
+        radius_m: 100e-6,
+        absorptivity: 0.3,
+        profile: Profile::Gaussian,
+    };
+    plan.scan = Scan {
+        segments: vec![Segment {
+            from: [0.2e-3, 0.15e-3, 0.0],
+            to: [0.4e-3, 0.15e-3, 0.0],
+            start_s: 0.0,
+            end_s,
+            power_w: 60.0,
+            laser_on: true,
+        }],
+        end_s,
+        laser_on_length_m: 0.2e-3,
+        region_outlines_m: vec![],
+    };
+    plan.time.end_s = end_s;
+    plan.physics.on = vec![Operator::Conduction, Operator::Laser, Operator::Mechanics];
+    plan.outputs.fields = Some(FieldsOutput {
+        every_s: end_s,
+        vars,
+    });
+    plan
+}
