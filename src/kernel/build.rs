@@ -16,42 +16,23 @@
 //! surface points on the six faces (n^2 Gauss points per boundary leaf face, areas summing to
 //! each face's area, face id) and `surface_supports` (values only, from the face-restricted
 //! LME, so a surface point is supported by nodes of its own face only: see `kernel::lme`).
-//! Nodes on a face of the box carry that face's coordinate exactly, so `x == min` or
-//! `x == max` (no tolerance) tells which nodes a fixed temperature applies to.
+//! Nodes on a face of the box carry that face's coordinate exactly, so `nodes_on_face` (the
+//! mechanical face conditions) compares with no tolerance; `flux::fixed_temperature` picks a
+//! fixed face's nodes within 1e-9 times the box's largest side.
 //!
 //! The support build runs over blocks of points, serially or with rayon (`Parallelism`, the
 //! run's choice through `RunOptions::build_options`); each thread reuses one `lme::Scratch`,
 //! so no allocation happens per point, and both paths give bit-identical results (tested).
 //!
-//! # Defaults, and the measurements behind them
+//! # Defaults
 //!
-//! gamma = 10 (`lme::DEFAULT_GAMMA`, chosen on the Eagar-Tsai melt pool: the most accurate and
-//! the cheapest of 1.8-10; the support is the leaf's own nodes), 2 Gauss points per cell edge,
-//! one transition cell per level, plain Gauss points in transition leaves. The table below is
-//! the earlier study at gamma 1.8-4 (`tests/lme_conduction.rs` prints it with gamma 5 and 10
-//! too: at 10 the uniform 16^3 errors are e_L2 2.7e-3, e_H1 3.0e-2, patch exact). Measured on steady
-//! conduction with a manufactured solution and on the linear patch test, uniform grids and
-//! graded octrees (`tests/lme_conduction.rs`; `HOTM_LONG=1` prints the whole table):
-//!
-//! | gamma, tol, n | uniform 16^3: e_L2, e_H1, patch e_H1 | octree (8 roots, 2 levels): e_L2, e_H1, patch e_H1 | nbrs/pt |
-//! | --- | --- | --- | --- |
-//! | 1.8, 1e-4, 1 | 3.8e-3, 4.0e-3, 1.8e-4 | 2.0e-2, 1.2e-1, 1.1e-1 (CG 965 its) | 63 |
-//! | **1.8, 1e-4, 2** | 2.8e-3, 1.1e-2, 1.7e-4 | 8.5e-3, 3.3e-2, 1.9e-2 | 57 |
-//! | 1.8, 1e-4, 3 | 2.9e-3, 8.5e-3, 2.3e-5 | 8.1e-3, 2.6e-2, 5.1e-3 | 58 |
-//! | 1.8, 1e-6, 2 | 2.7e-3, 1.1e-2, 2.0e-4 | 8.4e-3, 3.3e-2, 1.9e-2 | 102 |
-//! | 3.0, 1e-6, 2 | 2.5e-3, 2.6e-2, 7.4e-7 | 6.3e-3, 4.4e-2, 2.1e-2 | 46 |
-//!
-//! So: one point per cell (the paper's barycentres) is fine on uniform grids but fails on
-//! octrees (patch test 11 %, near-singular conduction matrix); 2 points per edge fixes that,
-//! 3 per edge gains little beyond the patch test for 3.4x the points; tol 1e-6 costs 1.8x the
-//! neighbours for nothing; gamma 3 has 20 % fewer neighbours but a 30 % larger H1 error.
-//! L2 converges at order 2.0 on uniform grids. The floor on graded octrees (patch-test H1
-//! error ~2 % that does not shrink under refinement) is the Gauss quadrature of the LME
-//! functions in transition leaves; `TransitionQuadrature::Subcells` cuts it to 0.5 % at 3.7x
-//! the support entries of case A. The variationally consistent gradient correction
-//! (`GradientCorrection::VariationallyConsistent`, `lme::correction`) removes it: patch test
-//! exact to the solver tolerance, manufactured H1 error 3.3e-2 -> 2.5e-2 on the graded octree;
-//! it is off by default because it adds 35-110 % to the build (see `CORRECTION_TOLERANCE`).
+//! * gamma = 10 (`lme::DEFAULT_GAMMA`): the support is the leaf's own nodes
+//!   (docs/decisions/0001-lme-gamma.md).
+//! * 2 Gauss points per cell edge (`DEFAULT_POINTS_PER_CELL_EDGE`), one transition cell per
+//!   level, plain Gauss points in transition leaves (`TransitionQuadrature::Leaf`)
+//!   (docs/decisions/0004-points-per-cell-edge.md).
+//! * No gradient correction (`GradientCorrection::None`)
+//!   (docs/decisions/0005-gradient-correction-off.md).
 
 use crate::kernel::discretization::{Discretization, EvalError, ShapeEvaluator, Supports};
 use crate::kernel::lme::correction::CorrectionReport;
@@ -79,17 +60,13 @@ pub enum GradientCorrection {
     /// Exact gradients of the LME functions.
     None,
     /// Corrected so the point quadrature passes the linear patch test (to the relative
-    /// tolerance of the correction's conjugate gradients, see `CORRECTION_TOLERANCE` for the
-    /// measured accuracy and cost). Not the default yet: it adds 35-110 % to the build time.
+    /// tolerance of the correction's conjugate gradients). Off by default:
+    /// docs/decisions/0005-gradient-correction-off.md.
     VariationallyConsistent { relative_tolerance: f64 },
 }
 
-/// Suggested relative tolerance of the gradient correction's conjugate gradients. Measured on
-/// the graded octree of `tests/lme_conduction.rs` (8 roots, 6308 nodes), patch-test H1 error
-/// 1.9e-2 uncorrected: tolerance 0.3 -> 3.7e-3 (5 iterations), 0.1 -> 1.5e-3 (21), 1e-3 ->
-/// 1.8e-5 (107), 1e-8 -> 1.8e-10 (218); the manufactured-solution H1 error is 2.5e-2 for all
-/// of them (3.3e-2 uncorrected). On AM-Bench case A, 0.1 takes 5 iterations, 2.2 s under load
-/// (the base build took 6 s under the same load); the Eagar-Tsai box 16 iterations, 6.7 s.
+/// Suggested relative tolerance of the gradient correction's conjugate gradients.
+/// Chosen by measurement: docs/decisions/0005-gradient-correction-off.md.
 pub const CORRECTION_TOLERANCE: f64 = 0.1;
 /// ... or after this many iterations (then the build fails: the correction did not converge).
 pub const CORRECTION_MAX_ITERATIONS: usize = 3000;
@@ -206,14 +183,12 @@ pub struct Counts {
 impl Counts {
     /// Estimated support entries of the material points: the nodes in a ball of radius
     /// R = h sqrt(-ln tol / gamma) on a unit lattice, times 1.2 for the transition leaves
-    /// (whose points see finer nodes). Measured (gamma 1.8, tol 1e-4, 48 in the plain ball):
-    /// 51 per point on the `tests/points_plan.rs` case and 62.3 on the Eagar-Tsai box at
-    /// h = 20 um, against 58 estimated.
+    /// (whose points see finer nodes), at least 9 a point.
+    /// Chosen by measurement: docs/decisions/0025-memory-estimate.md.
     pub fn estimated_support_entries(&self, lme: &LmeParams) -> u64 {
         let reach = (-lme.tolerance.ln() / lme.gamma).sqrt();
-        // The leaf's own nodes always join (8 corners, plus hanging nodes at transitions):
-        // measured 8.5 a point at gamma 10 (R = 1 h) on the Eagar-Tsai box, against 5 from
-        // the ball alone.
+        // The leaf's own nodes always join the ball's, so the floor of 9 a point is the
+        // leaf's 8 corners plus the hanging nodes at transitions.
         let per_point = (1.2 * 4.0 / 3.0 * std::f64::consts::PI * reach.powi(3)).max(9.0);
         (per_point * self.material_points as f64).ceil() as u64
     }

@@ -1,7 +1,9 @@
 //! The energy ledger of a run, J: absorbed (laser energy deposited on the body), stored
 //! (enthalpy change of the body), convected and radiated (losses through faces), and the net
 //! energy that left through fixed-temperature faces. With the enthalpy residual the ledger
-//! closes to the Newton tolerance: `absorbed = stored + convected + radiated + fixed_faces`.
+//! closes to the solver's tolerance (Newton's, or the conjugate-gradient tolerance of a linear
+//! step, `heat::newton::LINEAR_RELATIVE_TOLERANCE`):
+//! `absorbed = stored + convected + radiated + fixed_faces`.
 //! For a plan symmetric about y = 0 every entry is for the full body (twice the half domain).
 
 use serde::{Deserialize, Serialize};

@@ -1,5 +1,5 @@
 //! Phase-aware thermal properties from the plan's tables: specific enthalpy `H(T)`, its exact
-//! derivative `dH/dT`, and conductivity `k(T)` (HOTM.md sections 4 and 5; paper eqs 6-7).
+//! derivative `dH/dT`, and conductivity `k(T)` (docs/method.md sections 4.2 and 7; paper eqs 6-7).
 //!
 //! Phases: solid below the solidus `T_s`, liquid above the liquidus `T_l`, a mushy blend in
 //! between, gas above the boiling temperature `T_b` when the plan gives one. The melt fraction

@@ -6,7 +6,7 @@
 //! (the caller passes the output buffer) and returns indices in ascending order, so the CSR
 //! rows are deterministic whatever the thread count. Splits are at the median of the widest
 //! axis; leaves hold up to `BUCKET` nodes. Works for any spacing (adaptive octrees), unlike
-//! uniform cell lists.
+//! uniform cell lists (docs/decisions/0027-hand-written-hot-loop-helpers.md).
 
 use glam::DVec3;
 

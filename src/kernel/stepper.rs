@@ -10,20 +10,20 @@
 //! not the safeguards: a forced step that Newton cannot solve, that takes a node below 0 K or
 //! that changes a node by more than `max_temperature_change_k` is cut (and counted as
 //! rejected) rather than accepted wrong; after a cut the steps grow back to the forced one by
-//! the usual rules. (Before, the temperature rule was skipped for forced steps: a 100 us step
-//! on a 20 um, 60 um-spot IN625 track reached a 9100 K peak where 10 us steps give 5700 K,
-//! `recipes/stress/step-1ms.amr`, tests/stress_suite.rs.)
+//! the usual rules.
+//! Step growth: docs/decisions/0014-step-growth-and-rate-memory.md; forced steps:
+//! docs/decisions/0015-forced-step-keeps-safeguards.md.
 
 use crate::kernel::flux::gaussian_laser::beam_at;
 use crate::plan::Plan;
 
 /// Accepted steps after a temperature-change rejection during which the next step is aimed
-/// with the largest recent rate of change (measured on AM-Bench A, B, C: 4 and 16 steps gave
-/// more rejections than 8).
+/// with the largest recent rate of change.
+/// Chosen by measurement: docs/decisions/0014-step-growth-and-rate-memory.md.
 const RATE_MEMORY_STEPS: usize = 8;
 
 /// An earlier rate more than this factor above the current one is taken as a falling trend and
-/// not remembered.
+/// not remembered (docs/decisions/0014-step-growth-and-rate-memory.md).
 const FALLING_RATE_RATIO: f64 = 1.3;
 
 /// The step-size controller.
@@ -182,14 +182,12 @@ impl StepController {
         clipped_to_event: bool,
     ) {
         // The largest nodal change is not smooth from step to step: under a moving beam it
-        // depends on where the nodes sit relative to the pool front, and on AM-Bench case A the
-        // rate (K/s) swings by 24 % between consecutive 18.6 us steps (about one finest spacing
-        // of travel per two steps). Aiming at 90 % of the bound from the last step alone then
-        // overshoots every third attempt (case A: 43 rejections for 106 steps). So for a few
-        // steps after a temperature rejection the target uses the larger of this step's rate,
-        // the previous step's and the rejected attempts', unless the rate is clearly falling
-        // (cooling after the beam leaves, where it drops 1.4-1.6x a step and the memory would
-        // only hold steps short).
+        // depends on where the nodes sit relative to the pool front, so aiming at 90 % of the
+        // bound from the last step alone overshoots often. So for a few steps after a
+        // temperature rejection the target uses the larger of this step's rate, the previous
+        // step's and the rejected attempts', unless the rate is clearly falling (cooling after
+        // the beam leaves, where the memory would only hold steps short).
+        // Chosen by measurement: docs/decisions/0014-step-growth-and-rate-memory.md.
         let rate = change_k / dt_s;
         let mut estimate = rate;
         if self.accepted_since_overshoot < RATE_MEMORY_STEPS {

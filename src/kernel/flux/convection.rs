@@ -1,4 +1,4 @@
-//! Newtonian convection (HOTM eq 20): outward flux `q = h_c (T - T_amb)`, W/m^2, with
+//! Newtonian convection (paper eq 20, docs/method.md section 5.2): outward flux `q = h_c (T - T_amb)`, W/m^2, with
 //! `h_c` in W/(m^2 K) (>= 0) and temperatures in K. Linear, so its tangent is exact.
 
 /// Outward flux, W/m^2, and its derivative with respect to the surface temperature,

@@ -1,7 +1,9 @@
-//! Fixed-temperature faces: nodes lying on a face whose plan condition fixes the temperature
-//! are held at that value (Dirichlet). Imposing values on boundary nodes directly is exact for
-//! the Q1 fixture and relies on the weak Kronecker-delta property of LME on a convex boundary
-//! (HOTM.md section 2). Where two fixed faces meet, the lower face index wins.
+//! Fixed-temperature faces: nodes lying on a face whose plan condition fixes the temperature are
+//! held at that value (Dirichlet). Imposing values on boundary nodes directly is exact for the Q1
+//! fixture and relies on the weak Kronecker-delta property of LME on a convex boundary
+//! (docs/method.md sections 2 and 5.4). A node counts as on a face within 1e-9 times the box's
+//! largest side (octree nodes lie on it exactly). Where two fixed faces meet, the lower face index
+//! wins.
 
 use crate::kernel::discretization::Discretization;
 use crate::plan::Plan;

@@ -1,4 +1,4 @@
-//! The moving Gaussian laser (HOTM eq 19), integrated over each thermal step:
+//! The moving Gaussian laser (paper eq 19, docs/method.md section 5.1), integrated over each thermal step:
 //!
 //! ```text
 //! q(x, y, t) = 2 A P / (pi r^2) exp(-2 ((x - x_c(t))^2 + (y - y_c(t))^2) / r^2)   W/m^2

@@ -1,8 +1,8 @@
-//! Grey-body radiation to the surroundings (HOTM eq 21): outward flux
+//! Grey-body radiation to the surroundings (paper eq 21, docs/method.md section 5.3): outward flux
 //! `q = eps sigma (T^4 - T_amb^4)`, W/m^2, with the implicit Newton tangent
-//! `dq/dT = 4 eps sigma T^3`. `sigma` is the CODATA 2018 Stefan-Boltzmann constant
-//! 5.670374419e-8 W/(m^2 K^4) (the paper printed 5.669e-8, 0.02 % lower). Emissivity in
-//! [0, 1]; temperatures in K (>= 0; a negative iterate is clamped to 0 in the tangent only).
+//! `dq/dT = 4 eps sigma T^3`. `sigma` is the CODATA 2018 Stefan-Boltzmann constant 5.670374419e-8
+//! W/(m^2 K^4) (the paper printed 5.669e-8, 0.02 % lower). Emissivity in [0, 1]; temperatures in K
+//! (>= 0; a negative iterate is clamped to 0 in the tangent only).
 
 /// Stefan-Boltzmann constant, W/(m^2 K^4) (CODATA 2018, exact since the 2019 SI).
 pub const STEFAN_BOLTZMANN_W_PER_M2_K4: f64 = 5.670_374_419e-8;

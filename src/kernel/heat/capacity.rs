@@ -1,6 +1,7 @@
 //! Lumped heat capacity: node masses `w_a = sum_p N_a(x_p) m_p` (kg, `m_p = rho v_p` with the
 //! Lagrangian density of `material::ThermalMaterial`), split by material so that a node's
-//! enthalpy is `E_a(T) = sum_m w_am H_m(T)` (J) where materials meet (HOTM.md section 4).
+//! enthalpy is `E_a(T) = sum_m w_am H_m(T)` (J) where materials meet (docs/method.md
+//! section 4.3).
 
 use crate::kernel::discretization::Discretization;
 use crate::kernel::material::ThermalMaterial;
@@ -17,8 +18,8 @@ pub struct LumpedCapacity {
     pub node_mass_kg: Vec<f64>,
     /// When every material is linear (constant capacity, no latent heat): per node
     /// `(E_a(0), C_a)` with `E_a(T) = E_a(0) + C_a T` for T >= 0 (J, J/K), so the enthalpy
-    /// and its inverse skip the per-material table walk (10 % of an Eagar-Tsai run). Empty
-    /// otherwise.
+    /// and its inverse skip the per-material table walk. Empty otherwise.
+    /// Chosen by measurement: docs/decisions/0012-linear-material-enthalpy-shortcut.md.
     linear: Vec<(f64, f64)>,
 }
 

@@ -22,9 +22,8 @@ pub enum ConductionMode {
     /// Node-node CSR matrix, re-assembled when conductivities change.
     Assembled,
     /// Assembled when the conductivities are fixed within a step (constant k, or k predicted
-    /// once per step) and the matrix fits in 1 GiB, matrix-free otherwise. Measured on the Q1
-    /// fixture (8 points per cell, 27 entries per row): assembled 1.0-1.4 us per node per step,
-    /// matrix-free 16 (tests/heat_parallel.rs, `conduction_mode_cost_table`).
+    /// once per step) and the matrix fits in 1 GiB, matrix-free otherwise.
+    /// Chosen by measurement: docs/decisions/0011-conduction-assembly-mode.md.
     #[default]
     Auto,
 }
@@ -49,7 +48,7 @@ pub struct Conduction {
     pub conductance: Vec<f64>,
     /// grad N_a(x_p) in node-major order, aligned with `index` entries: the node-side gather
     /// then streams through memory instead of jumping through the point-major supports
-    /// (measured 3-5x faster products on LME supports of ~80 nodes per point).
+    /// (docs/decisions/0011-conduction-assembly-mode.md).
     node_gradient: Vec<DVec3>,
     gradient: Vec<DVec3>,
     assembled: Option<CsrMatrix>,
@@ -171,10 +170,9 @@ impl Conduction {
         let n_nodes = disc.nodes.position.len();
         if self.assembled.is_none() {
             // Pattern: each node couples to every node of every point in its support. A node
-            // meets each column once per shared point (~400 times on LME supports), so the
-            // columns are deduplicated with a per-thread stamp array and only the distinct
-            // ones sorted (measured on the Eagar-Tsai box, LME h = 20 um, gamma 4, 3.7 M
-            // entries: setup, pattern and values, 1.6 s -> 0.7-1.0 s under load).
+            // meets each column once per shared point, so the columns are deduplicated with a
+            // per-thread stamp array and only the distinct ones sorted
+            // (docs/decisions/0011-conduction-assembly-mode.md).
             let index = &self.index;
             let rows: Vec<Vec<u32>> = (0..n_nodes)
                 .into_par_iter()
@@ -269,9 +267,9 @@ impl Conduction {
     }
 
     /// Estimated entries of the assembled matrix: the exact row lengths of about 2000 evenly
-    /// spread nodes, scaled to all nodes (a few percent of the pattern build). Replaces the
-    /// bound sum_p n_p^2, which counts each pair once per shared point: on the Eagar-Tsai box
-    /// (h = 20 um, LME gamma 3, 10.3k nodes) it exceeded 1 GiB for a 3.7 M-entry matrix.
+    /// spread nodes, scaled to all nodes (a few percent of the pattern build); the bound
+    /// sum_p n_p^2 would count each pair once per shared point
+    /// (docs/decisions/0011-conduction-assembly-mode.md).
     pub fn estimated_entries(&self, disc: &Discretization) -> usize {
         let sup = &disc.point_supports;
         let n_nodes = disc.nodes.position.len();

@@ -1,5 +1,5 @@
 //! The moved body handed to the heat solver by the two-way thermo-mechanical coupling
-//! (`mechanics::coupling`, HOTM.md section 4 "Staggering"): after the mechanics has marched a
+//! (`mechanics::coupling`, docs/method.md section 6): after the mechanics has marched a
 //! thermal step, heat runs on the current configuration with frozen positions. Updated
 //! Lagrangian: with x the current and X the reference position, F = dx/dX, J = det F,
 //!

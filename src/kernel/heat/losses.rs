@@ -1,9 +1,9 @@
-//! Surface losses on the faces with convection (HOTM eq 20) or radiation (eq 21): the
-//! residual contribution `sum_s N_a A_s q_s(T_s)`, the tangent coefficient
-//! `A_s dq/dT` per surface point (the matrix `S_ab = sum_s N_a c_s N_b`), and the convected
-//! and radiated power for the ledger, W. Faces with a fixed temperature and the symmetry plane
-//! y = 0 of a symmetric plan lose nothing; convection and radiation run only when the plan's
-//! physics lists them.
+//! Surface losses on the faces with convection (paper eq 20) or radiation (eq 21; docs/method.md
+//! sections 5.2, 5.3): the residual contribution `sum_s N_a A_s q_s(T_s)`, the tangent coefficient
+//! `A_s dq/dT` per surface point (the matrix `S_ab = sum_s N_a c_s N_b`), and the convected and
+//! radiated power for the ledger, W. Faces with a fixed temperature and the symmetry plane y = 0 of
+//! a symmetric plan lose nothing; convection and radiation run only when the plan's physics lists
+//! them.
 
 use super::index::InverseIndex;
 use crate::kernel::discretization::Discretization;

@@ -1,5 +1,5 @@
-//! Implicit heat conduction on the discretised body (HOTM.md section 4; paper eqs 4, 6-7, 13,
-//! 17-18): the enthalpy residual per node
+//! Implicit heat conduction on the discretised body (docs/method.md section 4; paper eqs 4,
+//! 6-7, 13, 17-18): the enthalpy residual per node
 //!
 //! ```text
 //! R_a = (E_a(T_a) - E_a(T_a^n)) / dt + theta F_a(T) + (1 - theta) F_a(T^n) - Q_a / dt
@@ -9,13 +9,14 @@
 //! Q_a    = laser energy deposited on node a over the step (flux::gaussian_laser), J
 //! ```
 //!
-//! `theta = 1` is backward Euler (the HOTM choice); `theta = 1/2` is Crank-Nicolson. Both keep
-//! the energy ledger exact: summing R over nodes, the conduction term vanishes
-//! (`sum_a grad N_a = 0`) and what remains is stored = absorbed - lost, for any dt. Newton uses
-//! the tangent `diag(dE/dT)/dt + theta (K + S)` (dk/dT dropped, so it is SPD), with a secant
-//! capacity when Newton stalls across the latent-heat kink; each linear solve is Jacobi
-//! preconditioned conjugate gradients with a rayon-parallel path and a serial reference path
-//! that give bit-identical results (fixed-chunk reductions).
+//! `theta = 1` is backward Euler (the HOTM paper's choice); `theta = 1/2` is Crank-Nicolson (the
+//! default, `RunOptions::theta`). Both keep the energy ledger exact: summing R over nodes, the
+//! conduction term vanishes (`sum_a grad N_a = 0`) and what remains is stored = absorbed - lost,
+//! for any dt. Newton uses the tangent `diag(dE/dT)/dt + theta (K + S)` (dk/dT dropped, so it is
+//! SPD) and updates in enthalpy space, falling back to temperature updates with a secant capacity
+//! when Newton stalls across the latent-heat kink (`newton`); each linear solve is Jacobi
+//! preconditioned conjugate gradients with a rayon-parallel path and a serial reference path that
+//! give bit-identical results (fixed-chunk reductions).
 //!
 //! With mechanics (two-way coupling, `configuration`), `HeatSolver::update_configuration`
 //! moves the body between steps: current volumes, gradients and surface areas, the reference

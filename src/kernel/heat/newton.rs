@@ -1,9 +1,11 @@
-//! One implicit thermal step: Newton on the enthalpy residual of `kernel::heat` with the
-//! tangent `diag(dE/dT)/dt + theta (K + S)` (dk/dT dropped), the capacity slope safeguarded
-//! by secants (between successive iterates always; from the step's start once Newton stalls)
-//! across the latent-heat kink, and Jacobi-PCG for each correction. The conductivity is
-//! evaluated once per step at the predicted temperatures by default (`ConductivityUpdate`). Converged when `||R||_2 <= rtol ||Q||` (Q the largest of the source,
-//! storage and flux terms, W) and the Jacobi estimate of the next correction
+//! One implicit thermal step: Newton on the enthalpy residual of `kernel::heat` with the tangent
+//! `diag(dE/dT)/dt + theta (K + S)` (dk/dT dropped), updates in enthalpy space by default
+//! (`NewtonUpdate`), and Jacobi-PCG for each correction. Under the `Temperature` update the
+//! capacity slope is safeguarded by secants across the latent-heat kink (between successive
+//! iterates; also from the step's start once Newton stalls); a step whose enthalpy-space Newton
+//! stalls switches to that update. The conductivity is evaluated once per step at the predicted
+//! temperatures by default (`ConductivityUpdate`). Converged when `||R||_2 <= rtol ||Q||` (Q the
+//! largest of the source, storage and flux terms, W) and the Jacobi estimate of the next correction
 //! `max |R_a| / J_aa` is below `dT_tol` (K). A non-finite value anywhere is a failure, never
 //! accepted; the stepper then cuts the step.
 
@@ -39,10 +41,7 @@ pub struct NewtonSettings {
 }
 
 /// See `NewtonSettings::linear_relative_tolerance`.
-///
-/// Measured on the Eagar-Tsai recipe at h = 14 um (85 steps): 1e-8 (Newton's own tolerance)
-/// 1,353 CG iterations, 1e-6 1,016, 1e-5 929, 1e-4 760, with L, W, D equal to 0.01 % in all
-/// four and the energy balance error 1.2e-10, 2.5e-8, 6.5e-8, 5.3e-7.
+/// Chosen by measurement: docs/decisions/0010-linear-step-cg-tolerance.md.
 pub const LINEAR_RELATIVE_TOLERANCE: f64 = 1e-5;
 
 fn default_linear_relative_tolerance() -> f64 {
@@ -60,6 +59,7 @@ pub enum NewtonUpdate {
     /// range then stops where its enthalpy is reached instead of overshooting into the liquid,
     /// which removes the solid/liquid ping-pong; identical to `Temperature` to second order
     /// where the capacity is smooth. A step whose Newton stalls falls back to `Temperature`.
+    /// The default: docs/decisions/0008-newton-enthalpy-update.md.
     #[default]
     Enthalpy,
 }
@@ -75,10 +75,12 @@ pub enum ConductivityUpdate {
     /// steps, accurate to O(dt^2)): the conduction operator is then linear within the step, so
     /// Newton only has the enthalpy and radiation nonlinearities. The ledger stays exact
     /// (conduction sums to zero for any k).
+    /// The default: docs/decisions/0009-linear-extrapolation-predictor.md.
     #[default]
     Predicted,
 }
 
+/// The defaults: docs/decisions/0008-newton-enthalpy-update.md.
 impl Default for NewtonSettings {
     fn default() -> Self {
         NewtonSettings {
@@ -195,8 +197,8 @@ impl<'a> HeatSolver<'a> {
         // Auto: assemble whenever k is fixed within a step (constant, or predicted once per
         // step); matrix-free only when k changes at every Newton iterate.
         // Memory guard: the CSR matrix (12 bytes an entry, its size estimated from sampled
-        // rows) above 1 GiB keeps Auto matrix-free. Measured on the Eagar-Tsai box with LME
-        // (h = 20 um, gamma 3, 3.7 M entries): assembled 4.9 s wall, matrix-free 10.7 s.
+        // rows) above 1 GiB keeps Auto matrix-free.
+        // Chosen by measurement: docs/decisions/0011-conduction-assembly-mode.md.
         let mut conduction = Conduction::new(disc, false);
         let assembled = use_assembled.unwrap_or_else(|| {
             (!variable_conductivity || settings.conductivity == ConductivityUpdate::Predicted)
@@ -450,10 +452,11 @@ impl<'a> HeatSolver<'a> {
                 self.conduction.diagonal(par, &self.disc, &mut self.diag_k);
                 self.diag_k_generation = self.conduction.generation;
             }
-            // Capacity slope: the tangent, but never below the secant between the last two
-            // iterates (a node that jumped across the mushy range then sees its latent heat,
-            // which stops the solid/liquid ping-pong of plain Newton), and once Newton stalls
-            // never below the chord from the step's start either.
+            // Capacity slope: the tangent. Under the temperature update, after the first
+            // iterate, never below the secant between the last two iterates (a node that
+            // jumped across the mushy range then sees its latent heat, which stops the
+            // solid/liquid ping-pong of plain Newton), and once Newton stalls never below the
+            // chord from the step's start either. The enthalpy update uses the tangent alone.
             {
                 let (e, e_old, t_old) = (
                     &self.enthalpy,

@@ -1,8 +1,9 @@
 //! Variationally consistent correction of the shape function gradients at the material points,
 //! so that the point quadrature passes the linear patch test exactly on graded octrees.
-//! It needs supports wider than a leaf's own nodes (gamma 1.8 is measured): with the default
-//! gamma 10 its node system is singular and the build stops with "conjugate gradients did not
-//! converge" (tests/lme_properties.rs builds it with gamma 1.8).
+//! It needs supports wider than a leaf's own nodes: with the default gamma 10 its node system
+//! is singular and the build stops with "conjugate gradients did not converge"
+//! (tests/lme_properties.rs builds it with gamma 1.8).
+//! Off by default: docs/decisions/0005-gradient-correction-off.md.
 //!
 //! Why: Galerkin conduction with LME functions reproduces linear temperature fields only if
 //! the quadrature satisfies the discrete divergence theorem for every node,

@@ -1,5 +1,5 @@
-//! Local maximum-entropy (LME) shape functions (Arroyo & Ortiz, IJNME 65, 2006; HOTM.md
-//! section 2), with the box boundary handled through the weak Kronecker-delta property.
+//! Local maximum-entropy (LME) shape functions (Arroyo & Ortiz, IJNME 65, 2006;
+//! docs/method.md section 2), with the box boundary handled through the weak Kronecker-delta property.
 //!
 //! For an evaluation point x with spacing h and neighbour nodes x_a (all nodes within the
 //! support radius R = h sqrt(-ln tol / gamma)), in scaled coordinates d_a = (x - x_a) / h:
@@ -15,7 +15,7 @@
 //! The second gradient term (m = sum N |d|^2, c = sum N d (|d|^2 - m)) is the derivative
 //! through beta(x) = gamma / h(x)^2 when the spacing h varies continuously in space
 //! (`points::spacing`); it vanishes for constant h. One beta per evaluation point, never per
-//! node (HOTM.md section 2: a per-node beta breaks the simple formula).
+//! node (docs/method.md section 2: a per-node beta breaks the simple formula).
 //!
 //! Newton on lambda (dimensionless, lambda h in the unscaled form): start at 0, subtract the
 //! largest exponent before `exp`, stop at |r| <= 1e-12 (i.e. 1e-12 h), backtracking line search
@@ -30,8 +30,7 @@
 //! corner node alone (N = 1). This is the exact limit, and it is what the boundary fluxes and
 //! fixed temperatures need. Gradients are computed for interior (3D) points only.
 //!
-//! Defaults (`DEFAULT_GAMMA`, `DEFAULT_TOLERANCE`) were chosen by the measurements described
-//! in `kernel::build`.
+//! Defaults: docs/decisions/0001-lme-gamma.md, docs/decisions/0002-lme-support-tolerance.md.
 
 pub mod correction;
 
@@ -41,24 +40,24 @@ use nalgebra::{SMatrix, SVector};
 
 /// Default locality parameter gamma (beta = gamma / h^2), dimensionless. At 10 (with the
 /// support floor of `LmeParams::for_gamma`) a point's support is its own leaf's nodes.
-/// Measured on the Eagar-Tsai recipe (`recipes/verify/eagar-tsai.amr`, `--set gamma=G`, one
-/// thread, 2026-12-14): at 14.2 um, largest L/W/D error 3.54 / 1.85 / 0.44 / 0.24 % for gamma
-/// 1.8 / 3 / 5 / 10, with 31.9 / 6.0 / 1.27 / 0.39 M conduction entries and 57 / 14 / 4.1 /
-/// 1.6 s; at 28 um 16.4 / 9.7 / 4.3 / 3.6 %. Wider supports smear the steep gradient under the
-/// beam (the depth error grows with the support), so 10 is both the most accurate and the
-/// cheapest. On smooth steady conduction gamma 1.8 has the smaller H1 error (1.1e-2 against
-/// 3.0e-2 on a uniform 16^3 grid, `tests/lme_conduction.rs` study); the L2 errors are equal.
+/// Wider supports smear the steep gradient under the beam (the depth error grows with the
+/// support), so 10 is both the most accurate and the cheapest on the melt pool; smooth fields
+/// have the larger H1 error.
+/// Chosen by measurement: docs/decisions/0001-lme-gamma.md.
 pub const DEFAULT_GAMMA: f64 = 10.0;
 /// Default support tolerance: nodes whose Gaussian prior weight exp(-gamma |d|^2) would be
-/// below this are left out (R = h sqrt(-ln tol / gamma)).
+/// below this are left out (R = h sqrt(-ln tol / gamma)). `LmeParams::for_gamma` lowers it
+/// to exp(-gamma) above gamma = ln 1e4 = 9.2, so at the default gamma 10 the tolerance in
+/// effect is exp(-10) = 4.5e-5 (R = 1 h).
+/// Chosen by measurement: docs/decisions/0002-lme-support-tolerance.md.
 pub const DEFAULT_TOLERANCE: f64 = 1e-4;
 
 /// Newton stops at |r| <= this (times h).
 pub const RESIDUAL_TOLERANCE: f64 = 1e-12;
 /// Line search is used while |r| > this (times h).
 const LINE_SEARCH_ABOVE: f64 = 1e-4;
-/// |lambda| h beyond this means the point is outside its nodes' hull. HOTM.md gives 50 for
-/// nodes at spacing h; next to a finer leaf (2:1 balance, near-cube cells) the closest node
+/// |lambda| h beyond this means the point is outside its nodes' hull. The design note gives
+/// 50 for nodes at spacing h (docs/method.md section 2); next to a finer leaf (2:1 balance, near-cube cells) the closest node
 /// layer can sit at h / 3, and a point within 1e-9 h of a face then needs |lambda| h up to
 /// about 3 ln(3e9) = 65, so the limit is 100. A point outside the hull still fails within a
 /// dozen iterations (each step moves lambda h by up to `MAX_STEP`).
@@ -297,14 +296,10 @@ impl Default for LmeParams {
 /// Smallest support radius, in units of h, that `for_gamma` allows (the nearest-neighbour
 /// distance of the node lattice). The hull is not this radius's job: the nodes of the point's
 /// own leaf always join its support (`points::spacing`, `LocalSpacing::hull_box_m`).
-///
-/// Measured on the Eagar-Tsai recipe (h = 20 um, refine_within 70 um, 6,590 nodes): gamma 5
-/// with the former floor 1.9 h (tol 1.4e-8) stores 2.75 M conduction entries (418 a row);
-/// with tol 1e-4 (R = 1.36 h) 0.60 M (91 a row), and L, W, D change by <= 0.02 % (the weights
-/// cut are below 1e-4 of the largest). At gamma >= 10 with this floor the support is the
-/// leaf's own nodes (8.5 a point, 27.6 entries a row): on a uniform leaf LME over its 8 corners
-/// is exactly trilinear (the prior and the exponential family both factor over the axes), so
+/// At gamma >= 10 with this floor the support is the leaf's own nodes: on a uniform leaf LME
+/// over its 8 corners is exactly trilinear (the prior and the exponential family both factor over the axes), so
 /// the discretization meets Q1 there, and differs from it only at the 2:1 transitions.
+/// Chosen by measurement: docs/decisions/0002-lme-support-tolerance.md.
 pub const MIN_SUPPORT_REACH: f64 = 1.0;
 
 impl LmeParams {
@@ -543,7 +538,7 @@ impl ShapeFunctions {
 
 /// grad N_a = -(N_a / h) [J^-1 d_a + 2 gamma (c . J^-1 d_a - |d_a|^2 + m) grad h], scaled
 /// d_a = (x - x_a) / h, m = sum N |d|^2, c = sum N d (|d|^2 - m). The first term is the
-/// constant-beta gradient of HOTM.md section 2; the second is the d beta / dx term for
+/// constant-beta gradient of docs/method.md section 2; the second is the d beta / dx term for
 /// beta(x) = gamma / h(x)^2 (differentiate N_a = exp(f_a) / Z with f_a = -beta |x - x_a|^2 +
 /// lambda . (x - x_a) and the condition r = 0). Both keep sum grad N = 0 and
 /// sum x_a (x) grad N_a = I exactly.

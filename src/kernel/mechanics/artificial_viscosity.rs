@@ -12,8 +12,8 @@
 //! few spacings (its decay time ~ h / (kappa c) per mode of wavelength h); it dissipates, so
 //! it belongs in the internal work, not the stored energy. Why it is needed: the melt has no
 //! shear stiffness and a viscosity of mPa s, so every isochoric node motion is free; an
-//! impulsive melt swelling then tangles the points within a few thermal steps (seen on
-//! AM-Bench case A without it: a point crossed the symmetry plane at 92 us).
+//! impulsive melt swelling then tangles the points within a few thermal steps.
+//! Chosen by measurement: docs/decisions/0023-mechanics-artificial-viscosity.md.
 
 use super::tensor::{deviator, Mat3};
 

@@ -1,4 +1,5 @@
-//! Mechanical boundary conditions and dead loads on the nodes (HOTM.md section 3; paper eq 16).
+//! Mechanical boundary conditions and dead loads on the nodes (docs/method.md section 3;
+//! paper eq 16).
 //!
 //! * Per face of the box (`plan::MechanicalFace`): `Fixed` holds every velocity (and so
 //!   displacement increment) component of the face's nodes at zero, `Roller` the normal one.

@@ -1,5 +1,5 @@
-//! The mechanics inside the thermal time loop (`kernel::run::time_loop`), HOTM.md section 4
-//! "Staggering", two-way: after every accepted thermal step [t, t + dt] the mechanics marches
+//! The mechanics inside the thermal time loop (`kernel::run::time_loop`), docs/method.md
+//! section 6, two-way: after every accepted thermal step [t, t + dt] the mechanics marches
 //! the same interval in explicit substeps (stable step each substep) with the step's end
 //! temperatures ramped in and then frozen (`follow_thermal_step`); then the moved body is
 //! handed to the heat solver (`hand_to_heat`: current point volumes and gradients, surface
@@ -16,6 +16,9 @@
 //! artificial viscosity kappa 0.1 (`artificial_viscosity`); the solid's inertia scaled so its
 //! dilatational speed at the initial temperature matches the liquid's Tait sound speed at the
 //! liquidus (the melt then sets the step either way; reported), re-solve fraction 0.5.
+//! Chosen by measurement: docs/decisions/0020-mechanics-mass-scaling.md,
+//! 0021-mechanics-cfl.md, 0022-mechanics-reconnect-fraction.md and
+//! 0023-mechanics-artificial-viscosity.md.
 
 // Negated comparisons (`!(x <= limit)`) are deliberate: they also reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -36,7 +39,8 @@ use glam::DVec3;
 pub enum RunMassScaling {
     /// No mass scaling.
     None,
-    /// Solid speed = liquid Tait sound speed at the liquidus (the default).
+    /// Solid speed = liquid Tait sound speed at the liquidus (the default;
+    /// docs/decisions/0020-mechanics-mass-scaling.md).
     MatchLiquid,
     /// An explicit factor on the solid's inertia.
     Factor { factor: f64 },
@@ -63,10 +67,10 @@ fn two_way() -> bool {
 impl Default for MechanicsRunOptions {
     fn default() -> Self {
         MechanicsRunOptions {
-            cfl: 0.5,
-            mass_scaling: RunMassScaling::MatchLiquid,
-            reconnect_fraction: 0.5,
-            artificial_viscosity: 0.1,
+            cfl: 0.5,                                   // docs/decisions/0021
+            mass_scaling: RunMassScaling::MatchLiquid,  // docs/decisions/0020
+            reconnect_fraction: 0.5,                    // docs/decisions/0022
+            artificial_viscosity: 0.1,                  // docs/decisions/0023
             heat_on_current_configuration: true,
         }
     }
@@ -152,8 +156,9 @@ pub struct MechanicsStepProfile {
     pub phases: Option<super::SubstepProfile>,
 }
 
-/// March the mechanics over an accepted thermal step of `dt_s` with the step's end
-/// temperatures `temperature_k` (nodal, K) frozen. `step` is the thermal step count;
+/// March the mechanics over an accepted thermal step of `dt_s` with the point temperatures
+/// ramped linearly to the step's end temperatures `temperature_k` (nodal, K), then set to them
+/// exactly. `step` is the thermal step count;
 /// `profile` (a profiled run) receives one record of the step.
 pub fn follow_thermal_step(
     mech: &mut Mechanics,
@@ -259,14 +264,13 @@ pub fn hand_to_heat(
 /// Largest ratio of the material points' summed volume to the volume of the nodes' bounding
 /// box before the point set counts as tangled. The body lies inside the hull of its nodes, so
 /// a consistent point set never exceeds 1; 2 % leaves room for round-off and for the
-/// quadrature of curved boundaries.
+/// quadrature of curved boundaries (docs/decisions/0024-mechanics-tangle-check.md).
 const MAX_VOLUME_OVERLAP: f64 = 1.02;
 
 /// Stop with a diagnostic when the point set has tangled, instead of returning stresses from
 /// overlapping points. Two cheap necessary conditions: the points' volumes must fit inside
-/// the nodes' bounding box (found violated by 20 % in `recipes/stress/tait-compression.amr`,
-/// where LME re-solves under pressure are not volume-consistent, `docs/mechanics.md`), and no
-/// node may move further than the body's smallest side.
+/// the nodes' bounding box, and no node may move further than the body's smallest side.
+/// Chosen by measurement: docs/decisions/0024-mechanics-tangle-check.md.
 fn check_point_set(mech: &Mechanics, step: usize) -> Result<(), KernelError> {
     let mut low = DVec3::INFINITY;
     let mut high = DVec3::NEG_INFINITY;

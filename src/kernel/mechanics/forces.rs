@@ -1,4 +1,4 @@
-//! Nodal sums over the material points (HOTM.md section 3; paper eqs 12, 15):
+//! Nodal sums over the material points (docs/method.md section 3; paper eqs 12, 15):
 //!
 //! ```text
 //! m_a     = sum_p N_a(x_p) m_p                  lumped (inertial) mass, kg

@@ -1,6 +1,6 @@
 //! The mechanical half of the HOTM kernel: explicit optimal-transportation-meshfree (OTM)
-//! dynamics of the nodes with the phase-aware material at the material points (HOTM.md
-//! sections 3 and 5; Li, Habbal & Ortiz, IJNME 83, 2010; Fan & Li, IMMI 2019, eqs 14-16, 22-23).
+//! dynamics of the nodes with the phase-aware material at the material points (docs/method.md
+//! sections 3 and 7; Li, Habbal & Ortiz, IJNME 83, 2010; Fan & Li, IMMI 2019, eqs 14-16, 22-23).
 //!
 //! ```text
 //! m_a x''_a = f_ext_a - f_int_a,   f_int_a = sum_p sigma_p grad N_a(x_p) v_p    (N)
@@ -22,8 +22,10 @@
 //! moved body handed to heat: point volumes and gradients, surface positions and Nanson
 //! areas).
 //!
-//! Temperatures are frozen during mechanical substeps (set with `set_nodal_temperatures`); the
-//! caller (the staggered loop in `kernel::run`) advances heat in between.
+//! Over the substeps of a thermal step the point temperatures ramp linearly to the step's end
+//! values (`ramp_nodal_temperatures`) and are then set to them exactly
+//! (`set_nodal_temperatures`); the caller (the staggered loop in `kernel::run`) advances heat
+//! in between.
 
 pub mod artificial_viscosity;
 pub mod conditions;
@@ -63,15 +65,15 @@ pub enum MassScaling {
 /// Numerics of the mechanics (not physics, so not in the plan).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MechanicsSettings {
-    /// Courant number on the local spacing, dimensionless (HOTM.md: 0.5-0.8 is safe).
+    /// Courant number on the local spacing, dimensionless (the design note: 0.5-0.8 is safe;
+    /// docs/decisions/0021-mechanics-cfl.md).
     pub cfl: f64,
     pub mass_scaling: MassScaling,
     /// Re-solve a point's LME functions when its support has deformed by more than this
     /// fraction of its spacing since the last solve (|dF_since - I| R > fraction h).
     /// Default 0.5: re-solved functions at moved points are no longer integrated consistently
-    /// by the old point volumes, and under pressure that injects spurious forces (measured on
-    /// `tests/mech_liquid.rs`: a liquid block at 5 MPa re-solved at 0.1 grew a disturbance
-    /// that inverted a point after 35 periods; without re-solves it stays at rest).
+    /// by the old point volumes, and under pressure that injects spurious forces.
+    /// Chosen by measurement: docs/decisions/0022-mechanics-reconnect-fraction.md.
     pub reconnect_fraction: f64,
     pub loads: ExternalLoads,
     /// Mass-proportional damping coefficient, 1/s (0: none). For dynamic relaxation to a
@@ -84,6 +86,9 @@ pub struct MechanicsSettings {
     pub profile: bool,
 }
 
+/// The library defaults (no mass scaling, no artificial viscosity; `hotm run` sets its own in
+/// `coupling::MechanicsRunOptions`): docs/decisions/0020-mechanics-mass-scaling.md to
+/// docs/decisions/0023-mechanics-artificial-viscosity.md.
 impl Default for MechanicsSettings {
     fn default() -> Self {
         MechanicsSettings {

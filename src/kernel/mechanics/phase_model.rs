@@ -1,4 +1,4 @@
-//! The phase-aware constitutive model of the mechanics (HOTM.md section 5, paper eqs 22-23):
+//! The phase-aware constitutive model of the mechanics (docs/method.md section 7, paper eqs 22-23):
 //! a thermoelastic solid, a viscous Murnaghan-Tait liquid, a gas above boiling, blended through
 //! the mushy range by the melt fraction alpha(T) (the same C1 cubic as the thermal model,
 //! `kernel::material`). Stresses are Cauchy stresses in Pa, tension positive.
@@ -27,12 +27,12 @@
 //!   carries the yield law at min(T, solidus). Without it the solid is purely elastic.
 //! * Melting also resets the solid's volumetric reference (`PointState::solid_reference`):
 //!   material that melted and resolidifies starts stress free at the liquid's volume and then
-//!   contracts thermally; without it the resolidified track carried GPa tensile stresses
-//!   (J_e = J_l / J_th = 1.04 for IN625) and tangled the points behind the pool.
+//!   contracts thermally; without it the resolidified track would carry GPa tensile stresses
+//!   (J_e = J_l / J_th = 1.04 for IN625) and tangle the points behind the pool.
 //! * The secant expansion a(T) is taken relative to the body's initial temperature T_0 (the
 //!   table's own base, 21 degC for IN625, is within a few kelvin of the usual 293 K start).
 //! * The liquid pressure is gauge, zero at the liquid's own density rho_liquid(T) (so a melt
-//!   swells by rho_0 / rho_liquid), positive in compression (the physical sign, HOTM.md).
+//!   swells by rho_0 / rho_liquid), positive in compression (the physical sign, docs/method.md section 7).
 //! * Gas above boiling: the gas phase's density, viscosity and Tait constants when the plan
 //!   gives them, otherwise the liquid's (the plan's rule for a missing gas phase); the switch at
 //!   boiling is sharp, as in the thermal model. Evaporation recoil is not modelled.

@@ -1,4 +1,5 @@
-//! Material point update of one explicit step (HOTM.md section 3, step 3; OTM, Li et al. 2010):
+//! Material point update of one explicit step (docs/method.md section 3, step 3; OTM, Li et
+//! al. 2010):
 //!
 //! ```text
 //! dF   = I + sum_a du_a (x) grad N_a(x_p^n)       incremental deformation gradient

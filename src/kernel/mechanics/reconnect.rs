@@ -1,4 +1,4 @@
-//! Reconnection (HOTM.md section 1 and section 3, step 5): as the points move, search each
+//! Reconnection (docs/method.md sections 1 and 3, step 5): as the points move, search each
 //! material point's supporting nodes again around its current position and re-solve its LME
 //! functions there (`kernel::lme`, `kernel::search` through `lme::ShapeFunctions`).
 //!

@@ -1,4 +1,4 @@
-//! The stable explicit step from the current state (HOTM.md section 3, step 1):
+//! The stable explicit step from the current state (docs/method.md section 3, step 1):
 //!
 //! ```text
 //! dt = CFL min_p min( h_p / (c_p + |v_p|),  h_p^2 rho_p / (2 (4/3) alpha eta) )
@@ -11,12 +11,13 @@
 //! material point's velocity, and the second term the explicit limit of the viscous
 //! diffusion. Units: s, m, m/s, Pa, kg/m^3.
 //!
-//! Mass scaling (HOTM.md section 3): the inertia of the solid fraction only, by a factor s >= 1
+//! Mass scaling (docs/method.md section 3): the inertia of the solid fraction only, by a factor s >= 1
 //! (wave speed / sqrt(s), step * sqrt(s)); never the heat capacity. The nodal masses carry
 //! the largest factor of the points they support (`solver::Mechanics::update_mass`), so a
 //! point's own inertial density here bounds the masses of the nodes it pushes from below
 //! for solid points and the limit stays safe. A legitimate choice for
 //! quasi-static solid regions; the kinetic to internal energy ratio tells whether it held.
+//! Chosen by measurement: docs/decisions/0020-mechanics-mass-scaling.md.
 
 use super::phase_model::{PhaseModel, PhaseState};
 use super::points::PointState;

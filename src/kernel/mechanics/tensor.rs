@@ -56,8 +56,8 @@ pub fn distance_from_identity(a: &Mat3) -> f64 {
     sum.sqrt()
 }
 
-/// A v, rows summed left to right (written out: `[0, 1, 2].map` was not inlined in the
-/// substep's per-entry loops).
+/// A v, rows summed left to right, written out for the substep's per-entry loops
+/// (docs/decisions/0027-hand-written-hot-loop-helpers.md).
 #[inline]
 pub fn mat_vec(a: &Mat3, v: DVec3) -> DVec3 {
     DVec3::new(

@@ -26,8 +26,8 @@ use spacing::SpacingField;
 pub const DEFAULT_TRANSITION_CELLS: f64 = 1.0;
 
 /// Default cap on octree cells: a guard against runaway refinement (a mistyped finest
-/// spacing), not a memory budget. 4M cells already means 32M material points and ~90 GB of
-/// supports; check `build::Counts::estimated_bytes` against the memory available first.
+/// spacing), not a memory budget: check `build::Counts::estimated_bytes` against the memory
+/// available first (docs/decisions/0025-memory-estimate.md).
 pub const DEFAULT_MAX_CELLS: usize = 4_000_000;
 
 /// How material points are placed in leaves next to finer leaves (transition leaves).
@@ -36,9 +36,9 @@ pub enum TransitionQuadrature {
     /// n^3 Gauss points per leaf, like every other leaf (the default).
     Leaf,
     /// n^3 Gauss points in each of the leaf's eight octants: the LME functions of the finer
-    /// nodes vary on the finer scale there. Cuts the conduction patch-test error about 3x
-    /// (1.9 % -> 0.5 % in H1, `tests/lme_conduction.rs`) but multiplies the support entries of
-    /// case A by 3.7 (the transition leaves are many and their points see the finer nodes).
+    /// nodes vary on the finer scale there. It lowers the conduction patch-test error but
+    /// multiplies the support entries (the transition leaves are many and their points see the
+    /// finer nodes), so it is off by default: docs/decisions/0004-points-per-cell-edge.md.
     Subcells,
 }
 

@@ -50,13 +50,8 @@ impl RootGrid {
     /// `side_i / (n_i 2^L)` are at most `finest` (and above `finest / 2`, within a few percent
     /// of it when an axis holds many root cells). `finest` is therefore an upper bound;
     /// `coarsest` stays a target: the root edge lies in `(e / 2, e]` and `e` within a factor
-    /// sqrt 2 of `coarsest`. (The former rule, `round(side_i / e)`, gave edges in
-    /// `[0.75 e, 1.5 e)`: at `finest = 20.03 um` on the Eagar-Tsai box 25 um cells in z.)
-    /// AM-Bench case A (10 x 5 x 3.2 mm, finest 15 um, coarsest 640 um: L = 5, e = 480 um):
-    /// 21 x 11 x 7 roots of 476, 455, 457 um, finest leaves 14.9, 14.2, 14.3 um (formerly 10
-    /// roots in y: 15.6 um). Eagar-Tsai box (2.3 x 0.5 x 0.4 mm, finest 14.17 um, coarsest
-    /// 160 um: L = 3, e = 113 um): 21 x 5 x 4 roots, finest leaves 13.7, 12.5, 12.5 um
-    /// (formerly 20 x 4 x 4: 14.4, 15.6, 12.5 um).
+    /// sqrt 2 of `coarsest`.
+    /// Chosen by measurement: docs/decisions/0006-bounded-root-grid.md.
     pub fn new(
         min_m: DVec3,
         max_m: DVec3,
@@ -190,8 +185,9 @@ fn unpack_cell(key: u64) -> Cell {
     }
 }
 
-/// A cheap multiplicative hasher for the packed integer keys (the standard SipHash is several
-/// times slower and its protection against adversarial keys is not needed here).
+/// A cheap multiplicative hasher for the packed integer keys (protection against adversarial
+/// keys is not needed here).
+/// Chosen by measurement: docs/decisions/0027-hand-written-hot-loop-helpers.md.
 #[derive(Default, Clone, Copy)]
 pub struct KeyHasher(u64);
 

@@ -4,8 +4,9 @@
 //! Why: with a piecewise-constant h (the edge of the leaf containing x), beta jumps across
 //! every face between leaves of different size, so the shape functions jump there too; the
 //! cell-wise Gauss quadrature cannot see those jumps and the conduction patch test fails by a
-//! few percent in H1 on graded octrees, without improving under refinement (measured in
-//! `tests/lme_conduction.rs`). A continuous h removes the jumps.
+//! few percent in H1 on graded octrees, without improving under refinement. A continuous h
+//! removes the jumps.
+//! Chosen by measurement: docs/decisions/0003-continuous-spacing-field.md.
 //!
 //! Construction: nodal values h_a = longest edge of the smallest leaf touching node a; inside
 //! each leaf, h is the trilinear interpolant of its eight corner values. Hanging nodes (a node
@@ -19,11 +20,7 @@
 //! the point is inside its nodes' hull: with the ball of radius R(h) alone, a point on a
 //! coarse leaf's face next to finer leaves (h = h_L / 2) can see no node on its own side
 //! (seen in tests). Those extra nodes have small prior weights, so the cut-off's
-//! discontinuity stays small, as everywhere. (The ball of radius R(max(h, h_L)) also keeps
-//! the hull, but near coarse/fine boundaries it holds every fine node out to 2.3 h_L: on the
-//! Eagar-Tsai box at h = 20 um, supports of p99 614 and max 2512 nodes and a conduction
-//! matrix of 4100 entries a row. Taking h_a from the largest touching leaf instead doubles
-//! the neighbour counts: 174 instead of 78 on case A.)
+//! discontinuity stays small, as everywhere.
 
 use super::octree::{morton, Cell, Octree};
 use crate::kernel::lme::LocalSpacing;

@@ -11,13 +11,12 @@ use crate::plan::Plan;
 /// How far above its boiling point the body may get before the run stops, as a factor on
 /// the boiling temperature (K/K).
 ///
-/// hotm models neither evaporation (the latent heat of vaporisation is not released) nor
-/// recoil pressure; both hold a real surface close to the boiling point. A pure conduction
-/// model keeps heating instead: 1 kW into a 20 um spot on IN625 (`recipes/stress/
-/// high-power.amr`) climbed to 145,000 K over 1,768 steps and reported it as a result. Peaks
-/// somewhat above boiling are common in conduction models of keyhole-free tracks and are only
-/// warned about (`output::summary`); beyond twice the boiling point the answer is no longer a
-/// conduction-mode melt pool, so the run stops and says why.
+/// hotm models neither evaporation (the latent heat of vaporisation is not released) nor recoil
+/// pressure; both hold a real surface close to the boiling point. A pure conduction model keeps
+/// heating instead. Peaks somewhat above boiling are common in conduction models of keyhole-free
+/// tracks and are only warned about (`output::summary`); beyond twice the boiling point the answer
+/// is no longer a conduction-mode melt pool, so the run stops and says why.
+/// Chosen by measurement: docs/decisions/0016-boiling-ceiling.md.
 pub const BOILING_CEILING_FACTOR: f64 = 2.0;
 
 /// The highest temperature the run accepts, K: `BOILING_CEILING_FACTOR` times the domain

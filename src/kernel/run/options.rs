@@ -42,12 +42,13 @@ pub struct RunOptions {
     /// run everything in it); None: the caller's pool (rayon's global one by default).
     pub threads: Option<usize>,
     /// Time weighting in [0.5, 1]: 1 = backward Euler (the HOTM paper's choice, first order,
-    /// L-stable), 0.5 = Crank-Nicolson (second order; the default because on the Eagar-Tsai
-    /// verification it reaches the same error with ~4x fewer steps, and it behaved on the
-    /// Stefan and latent-heat tests). Both keep the energy ledger exact. With steps far longer
-    /// than the finest cell's diffusion time (rho c h^2 / k) CN damps the stiffest modes only
-    /// weakly: use 1 for forced huge steps.
+    /// L-stable), 0.5 = Crank-Nicolson (second order, the default). Both keep the energy
+    /// ledger exact. With steps far longer than the finest cell's diffusion time
+    /// (rho c h^2 / k) CN damps the stiffest modes only weakly: use 1 for forced huge steps.
+    /// Chosen by measurement: docs/decisions/0007-crank-nicolson-default.md.
     pub theta: f64,
+    /// Assembled or matrix-free conduction (default `Auto`:
+    /// docs/decisions/0011-conduction-assembly-mode.md).
     pub conduction: ConductionMode,
     pub newton: NewtonSettings,
     pub discretization: DiscretizationChoice,

@@ -210,7 +210,8 @@ impl<'a> ThermalState<'a> {
         } else {
             Default::default()
         };
-        // Warm start: linear extrapolation of the last step.
+        // Warm start: linear extrapolation of the last step
+        // (docs/decisions/0009-linear-extrapolation-predictor.md).
         let ratio = self.previous_dt.map_or(0.0, |p| dt / p);
         for a in 0..n {
             trial[a] = temperature[a] + ratio * (temperature[a] - previous[a]);

@@ -1,4 +1,4 @@
-//! The mechanical state of a body (HOTM.md section 3; paper eq 14): nodes (position,
+//! The mechanical state of a body (docs/method.md section 3; paper eq 14): nodes (position,
 //! displacement, half-step velocity, lumped mass, forces, conditions), material points
 //! (`points::PointState`), their supports, and the energy account. One job per file: this
 //! file holds the state, its construction and the nodal masses and forces; `temperatures`
@@ -219,7 +219,7 @@ impl Mechanics {
     /// node rather than per point matters: LME supports overlap by ~2 h, so a node next to the
     /// melt is pushed by solid points (stiffness K of the solid) while most of its mass may be
     /// liquid; with per-point scaling its frequency is the unscaled solid's and the CFL step of
-    /// the scaled points is unstable there (seen on AM-Bench case A: the melt boundary blew up).
+    /// the scaled points is unstable there (docs/decisions/0020-mechanics-mass-scaling.md).
     fn update_mass(&mut self) {
         let mass: Vec<f64> = self.points.iter().map(|p| p.mass_kg).collect();
         lumped_mass(
