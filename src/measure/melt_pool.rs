@@ -1,4 +1,4 @@
-//! Melt pool dimensions (HOTM.md section 6). The pool is the region at or above the isotherm
+//! Melt pool dimensions (docs/method.md section 8). The pool is the region at or above the isotherm
 //! (the solidus for AM-Bench).
 //!
 //! * Length: in situ, on the top-surface centreline of the measurement track, front to rear,

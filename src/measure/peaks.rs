@@ -15,6 +15,7 @@ pub enum PeakSampling {
     StepEnds,
     /// Also the vertex of the parabola through the three step-end values around each nodal
     /// maximum (the beam passes between step ends; this recovers most of the missed peak).
+    /// The default: docs/decisions/0019-quadratic-peak-sampling.md.
     #[default]
     Quadratic,
 }
