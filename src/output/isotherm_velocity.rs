@@ -10,12 +10,11 @@
 //! [`super::solidification::SolidificationEvent::velocity_m_per_s`], for any moving isotherm
 //! (Sethian, *Level Set Methods and Fast Marching Methods*, 1999, the arrival-time form). The
 //! point-wise `|dT/dt| / G` needs the cooling rate at the crossing from the point's own
-//! history, which a run with a few steps per pool length samples poorly: on the Eagar-Tsai
-//! recipe (30 steps, 3-4 steps while a point is molten) it reached 1.65 times the scan speed,
-//! impossible on a steady pool where `V = v cos(theta) <= v`. The crossing times themselves are
-//! much better determined, and a neighbour fit of their gradient uses many of them:
-//! on that recipe no point exceeds the scan speed by more than 3 % and the error against the
-//! exact Eagar-Tsai value has a median of 8 % of the scan speed (tests/cli_run.rs).
+//! history, which a run with a few steps per pool length samples poorly: it can exceed the
+//! scan speed, impossible on a steady pool where `V = v cos(theta) <= v`. The crossing times
+//! themselves are much better determined, and a neighbour fit of their gradient uses many of
+//! them (tests/cli_run.rs checks it on the Eagar-Tsai recipe).
+//! Chosen by measurement: docs/decisions/0026-solidification-velocity-isotherm-fit.md.
 //!
 //! # How
 //!
@@ -31,7 +30,7 @@
 //! get a two-sided fit. `V` is `None` for a point that did not solidify, whose fitted
 //! gradient is zero, or that has a still-molten point within the fit's radius at the end of
 //! the record (the isotherm has not passed all its neighbours yet, so the fit would be
-//! one-sided in time: on the Eagar-Tsai recipe such edge points gave up to 2.5 v).
+//! one-sided in time and overestimate V).
 //!
 //! Cost: one kd-tree query and a 3x3 eigen-decomposition per solidified point.
 

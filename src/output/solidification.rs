@@ -30,10 +30,10 @@
 //!   `R = (dT/dt) / G` of solidification maps (Kurz and Fisher, *Fundamentals of
 //!   Solidification*), valid where the isotherm moves as a front; it is not the growth speed of
 //!   a dendrite inclined to the isotherm normal. It needs `dT/dt` from the point's own
-//!   history, poorly sampled when a point is molten for only a few steps (up to 1.65 times the
-//!   scan speed on the Eagar-Tsai recipe), so `solidification.csv` takes V from the motion of
-//!   the isotherm instead ([`super::isotherm_velocity`]: `1 / |grad t_s|` fitted over
-//!   neighbouring points); this per-event value stays for the ExaCA-style liquidus events.
+//!   history, poorly sampled when a point is molten for only a few steps, so
+//!   `solidification.csv` takes V from the motion of the isotherm instead
+//!   ([`super::isotherm_velocity`]: `1 / |grad t_s|` fitted over neighbouring points); this
+//!   per-event value stays for the ExaCA-style liquidus events.
 //!
 //! Verified in `tests/solidification.rs`: the moving front to round-off, and Rosenthal's moving
 //! point source, where `V = v |dT/dxi| / |grad T|` exactly, at second order in the time step.

@@ -124,10 +124,7 @@ pub struct Summary {
 }
 
 /// Largest finest spacing, in thermal layers `sqrt(kappa r / v)`, before the summary warns.
-/// Measured on `recipes/stress/fast-scan.amr` (400 W, 5 m/s, 60 um, layer 6.9 um) against
-/// Eagar-Tsai (L, W, D): 10 um (1.45 layers) +1.9, -3.9, -4.3 %; 15 um (2.2 layers) +2.9,
-/// -3.0, -6.8 %; 20 um (2.9 layers) +15.5, -12.3, -9.9 %. The verification recipe (0.4 m/s,
-/// layer 29 um, 20 um) is at 0.7 layers, AM-Bench case C (1.2 m/s, 15 um) at about 1.1.
+/// Chosen by measurement: docs/decisions/0017-thermal-layer-warning.md.
 pub const THERMAL_LAYER_FACTOR: f64 = 1.5;
 
 /// Thickness of the heated layer under a moving beam, `sqrt(kappa r / v)` m (the diffusion

@@ -11,9 +11,9 @@
 //!
 //! Two encodings ([`VtuEncoding`]):
 //! - [`VtuEncoding::AppendedRaw`] (the default): all arrays in one `<AppendedData
-//!   encoding="raw">` block after the XML header. Chosen as the default because it is the
-//!   smallest (no 4/3 base64 inflation) and the fastest to write (the bytes are copied, not
-//!   encoded), and ParaView/VTK read it natively. The file is not well-formed XML (raw bytes
+//!   encoding="raw">` block after the XML header. The default because it is the smallest (no
+//!   4/3 base64 inflation) and the fastest to write (the bytes are copied, not encoded), and
+//!   ParaView/VTK read it natively. The file is not well-formed XML (raw bytes
 //!   inside an element): that is the VTK convention, and generic XML tools cannot parse it.
 //! - [`VtuEncoding::InlineBase64`]: each array base64-encoded inside its `<DataArray>`; a
 //!   well-formed XML file, one third larger, for tools that need real XML.

@@ -23,7 +23,7 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
 /// Ticks of a colour bar over [lo, hi]: 4 to 7 round values (steps of 1, 2, 2.5 or 5 times a
 /// power of ten), with both ends among them when a step allows it, else as many ends as
 /// possible, then the count nearest 5. `nice_ticks(lo, hi, 5)` alone can leave 2 or 3 ticks
-/// (0..120 gave 0, 50, 100).
+/// (0..120 gives 0, 50, 100).
 pub fn bar_ticks(lo: f64, hi: f64) -> Vec<f64> {
     if !lo.is_finite() || !hi.is_finite() || hi <= lo {
         return vec![lo];
