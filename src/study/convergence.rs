@@ -7,8 +7,8 @@
 //! than the recipe itself unless asked (`finer` levels finer than the recipe). What "refined"
 //! means (`Vary`): the finest node spacing (`resolution.finest_m`; the refined band
 //! `refine_within_m` is a physical region that should hold the pool, so by default it stays
-//! as the recipe has it, `Band::Fixed`; `Band::Scaled` scales it with the spacing for
-//! geometrically similar levels), the thermal step (`time.max_travel_per_step_radii`, or
+//! as the recipe has it, `Band::Fixed`, docs/decisions/0030-convergence-band-fixed.md;
+//! `Band::Scaled` scales it with the spacing for geometrically similar levels), the thermal step (`time.max_travel_per_step_radii`, or
 //! `fixed_step_s` when the plan forces one, and `max_step_s` when set), or both together.
 //! The coarsest spacing and the domain stay as the recipe has them (the coarsest spacing is
 //! raised to the finest when a coarse level would exceed it).

@@ -1,5 +1,5 @@
-//! The quasi-steady Eagar-Tsai solution (Eagar & Tsai, Welding Journal 62, 1983; HOTM.md
-//! section 7): a Gaussian surface source moving at speed v along +x on a semi-infinite body
+//! The quasi-steady Eagar-Tsai solution (Eagar & Tsai, Welding Journal 62, 1983;
+//! docs/method.md section 10): a Gaussian surface source moving at speed v along +x on a semi-infinite body
 //! (z <= 0) with constant properties and no losses,
 //!
 //! ```text
