@@ -1,7 +1,7 @@
 # AM-Bench case A (recipes/amb2018-02/case-a.amr) at the recipe's finest spacing and at half
 # of it, on 1 and 2 threads: median wall time, thread scaling, microseconds per node per step,
 # peak memory, and the L, W, D differences of the default run against the half-spacing run
-# (issue 3 asks for within 2 % in under 60 s on 2 threads and < 2 GiB).
+# (the goal: within 2 % in under 60 s on 2 threads and < 2 GiB).
 #
 # Run from the repository root after `cargo build --release`:
 #     python3 benches/case_a.py [--reps 3] [--half-reps 1] [--threads 1,2] [--finest 15]

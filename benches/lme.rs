@@ -1,21 +1,7 @@
 //! Octree + LME support build of the reference scenes: counts and wall times.
 //!
-//! Measured 2026-12-14 (release, 2 cores shared with other jobs, load average ~4; defaults
-//! gamma 1.8, tol 1e-4, 2 points per edge, 1 transition cell):
+//! Recorded counts and timings (at gamma 1.8): docs/decisions/0005-gradient-correction-off.md.
 //!
-//! | scene | cells | nodes | material pts | surface pts | entries/pt | estimate | build |
-//! | --- | --- | --- | --- | --- | --- | --- | --- |
-//! | AM-Bench case A (half box, 10/640/120 um) | 28,220 | 32,720 | 225,760 | 16,912 | 77.6 | 0.02 s | 2.7-4.2 s |
-//! | Eagar-Tsai box (10/160/100 um) | 36,484 | 42,443 | 291,872 | 22,752 | 79.6 | 0.03 s | 3.3-5.6 s |
-//!
-//! Serial and rayon builds took the same time under that load (both cores were busy), so the
-//! wall times above say little. CPU time is steadier: `RAYON_NUM_THREADS=1 /usr/bin/time`
-//! over the whole bench (both scenes, one thread) gives 5.6 s user, i.e. about 2.4 s for case
-//! A and 3.2 s for the Eagar-Tsai box on one core (load ~6, wall 14 s).
-//! With `HOTM_VCI=1` the gradient correction at its suggested tolerance 0.1 took 5 conjugate
-//! gradient iterations (2.2 s, load ~6) on case A and 16 (6.7 s) on the Eagar-Tsai box; at
-//! `HOTM_VCI_TOL=1e-8`, 400 (~30 s) and 717 (~135 s). Peak resident memory of this bench
-//! (the Eagar-Tsai build is the larger): 0.85 GB.
 //! `cargo bench --bench lme` (set `HOTM_BENCH_SERIAL=1` to also time the serial path,
 //! `HOTM_GAMMA`, `HOTM_POINTS_PER_EDGE`, `HOTM_TRANSITION` to vary the options, `HOTM_VCI=1`
 //! for the variationally consistent gradient correction).
