@@ -67,10 +67,10 @@ fn two_way() -> bool {
 impl Default for MechanicsRunOptions {
     fn default() -> Self {
         MechanicsRunOptions {
-            cfl: 0.5,                                   // docs/decisions/0021
-            mass_scaling: RunMassScaling::MatchLiquid,  // docs/decisions/0020
-            reconnect_fraction: 0.5,                    // docs/decisions/0022
-            artificial_viscosity: 0.1,                  // docs/decisions/0023
+            cfl: 0.5,                                  // docs/decisions/0021
+            mass_scaling: RunMassScaling::MatchLiquid, // docs/decisions/0020
+            reconnect_fraction: 0.5,                   // docs/decisions/0022
+            artificial_viscosity: 0.1,                 // docs/decisions/0023
             heat_on_current_configuration: true,
         }
     }
