@@ -53,6 +53,8 @@ fn plan() -> Plan {
             boiling_k: None,
             latent_heat_fusion_j_per_kg: 2.9e5,
             latent_heat_vaporization_j_per_kg: None,
+            molar_mass_kg_per_mol: None,
+            recondensation: hotm::plan::DEFAULT_RECONDENSATION,
             solid: phase(),
             liquid: phase(),
             gas: None,

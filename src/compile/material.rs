@@ -49,6 +49,10 @@ pub fn material(m: &recipe::Material) -> Option<Material> {
         boiling_k: m.boiling_k.map(|b| b.value),
         latent_heat_fusion_j_per_kg: m.latent_heat?.value,
         latent_heat_vaporization_j_per_kg: m.latent_heat_vaporization.map(|l| l.value),
+        molar_mass_kg_per_mol: m.molar_mass.map(|l| l.value),
+        recondensation: m
+            .recondensation
+            .map_or(crate::plan::DEFAULT_RECONDENSATION, |r| r.value),
         solid: phase(m.solid.as_ref()?)?,
         liquid: phase(m.liquid.as_ref()?)?,
         gas: m.gas.as_ref().and_then(phase),

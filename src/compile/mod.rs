@@ -17,6 +17,7 @@
 //! - hatching: angle 0, no rotation, jump speed = hatch speed, no dwells, one layer at z = 0.
 
 mod estimate;
+pub mod evaporation;
 mod material;
 pub mod memory;
 pub mod physics;
@@ -341,7 +342,7 @@ fn compile_scene(recipe: &Recipe, scene: &Scene, out: &mut Vec<Diagnostic>) -> O
             .map_or(DEFAULT_MAX_TEMPERATURE_CHANGE_K, |v| v.value),
     };
     let estimate = estimate(&domain, &resolution, &scan.segments);
-    let plan = Plan {
+    let mut plan = Plan {
         version: PLAN_VERSION,
         scene: scene.name.value.clone(),
         domain,
@@ -356,6 +357,13 @@ fn compile_scene(recipe: &Recipe, scene: &Scene, out: &mut Vec<Diagnostic>) -> O
         reference: scene.reference.clone(),
         estimate,
     };
+    evaporation::decide(
+        scene.physics.evaporation,
+        &mut plan,
+        source_material,
+        scene.domain.material_span,
+        out,
+    );
     // The checks every plan passes, compiled or read from JSON, before the kernel sees it.
     out.extend(validate(&plan));
     if out.iter().any(Diagnostic::is_error) {

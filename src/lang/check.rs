@@ -89,6 +89,20 @@ fn check_material(m: &Material, out: &mut Vec<Diagnostic>) {
         "the latent heat of vaporization",
         out,
     );
+    positive(m.molar_mass, "the molar mass", out);
+    if let Some(r) = m.recondensation {
+        if !(0.0..1.0).contains(&r.value) {
+            out.push(
+                Diagnostic::error(
+                    Code::OutOfRange,
+                    format!("the recondensed fraction of material `{name}` must be in [0, 1)"),
+                    r.span,
+                    format!("{} is outside [0, 1)", fmt(r.value)),
+                )
+                .with_help("the fraction of the evaporated flux that returns to the surface: 0.18 for sonic outflow (Anisimov 1968)"),
+            );
+        }
+    }
     if let (Some(s), Some(l)) = (m.solidus_k, m.liquidus_k) {
         if s.value >= l.value {
             out.push(

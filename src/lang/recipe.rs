@@ -79,6 +79,10 @@ pub struct Material {
     pub boiling_k: Option<Spanned<f64>>,
     pub latent_heat: Option<Spanned<f64>>,
     pub latent_heat_vaporization: Option<Spanned<f64>>,
+    /// Molar mass of the vapour, kg/mol (evaporation).
+    pub molar_mass: Option<Spanned<f64>>,
+    /// Recondensed fraction of the evaporated flux (evaporation), dimensionless.
+    pub recondensation: Option<Spanned<f64>>,
     pub solid: Option<PhaseValue>,
     pub liquid: Option<PhaseValue>,
     pub gas: Option<PhaseValue>,

@@ -1,34 +1,36 @@
 //! Dimensions and quantities: every number of a recipe is converted to SI on reading and
 //! carries its dimension, so a length where a power belongs is caught before anything runs.
 //!
-//! Dimensions are exponents of (metre, kilogram, second, kelvin, radian). The radian is kept
+//! Dimensions are exponents of (metre, kilogram, second, kelvin, radian, mole). The radian is kept
 //! as a dimension of its own so that `angle = 45` (no unit) or `angle = 45 mm` is an error;
 //! `deg` converts to radians. `degC` is an absolute temperature (K = degC + 273.15) and is
 //! accepted only as the whole unit of a number, never inside a compound unit.
 
-/// Exponents of (m, kg, s, K, rad).
+/// Exponents of (m, kg, s, K, rad, mol).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub struct Dim(pub [i8; 5]);
+pub struct Dim(pub [i8; 6]);
 
 impl Dim {
-    pub const NONE: Dim = Dim([0, 0, 0, 0, 0]);
-    pub const LENGTH: Dim = Dim([1, 0, 0, 0, 0]);
-    pub const MASS: Dim = Dim([0, 1, 0, 0, 0]);
-    pub const TIME: Dim = Dim([0, 0, 1, 0, 0]);
-    pub const TEMPERATURE: Dim = Dim([0, 0, 0, 1, 0]);
-    pub const ANGLE: Dim = Dim([0, 0, 0, 0, 1]);
-    pub const POWER: Dim = Dim([2, 1, -3, 0, 0]);
-    pub const ENERGY: Dim = Dim([2, 1, -2, 0, 0]);
-    pub const FORCE: Dim = Dim([1, 1, -2, 0, 0]);
-    pub const PRESSURE: Dim = Dim([-1, 1, -2, 0, 0]);
-    pub const SPEED: Dim = Dim([1, 0, -1, 0, 0]);
-    pub const DENSITY: Dim = Dim([-3, 1, 0, 0, 0]);
-    pub const CONDUCTIVITY: Dim = Dim([1, 1, -3, -1, 0]);
-    pub const HEAT_CAPACITY: Dim = Dim([2, 0, -2, -1, 0]);
-    pub const SPECIFIC_ENERGY: Dim = Dim([2, 0, -2, 0, 0]);
-    pub const EXPANSION: Dim = Dim([0, 0, 0, -1, 0]);
-    pub const VISCOSITY: Dim = Dim([-1, 1, -1, 0, 0]);
-    pub const HEAT_TRANSFER: Dim = Dim([0, 1, -3, -1, 0]);
+    pub const NONE: Dim = Dim([0, 0, 0, 0, 0, 0]);
+    pub const LENGTH: Dim = Dim([1, 0, 0, 0, 0, 0]);
+    pub const MASS: Dim = Dim([0, 1, 0, 0, 0, 0]);
+    pub const TIME: Dim = Dim([0, 0, 1, 0, 0, 0]);
+    pub const TEMPERATURE: Dim = Dim([0, 0, 0, 1, 0, 0]);
+    pub const ANGLE: Dim = Dim([0, 0, 0, 0, 1, 0]);
+    pub const POWER: Dim = Dim([2, 1, -3, 0, 0, 0]);
+    pub const ENERGY: Dim = Dim([2, 1, -2, 0, 0, 0]);
+    pub const FORCE: Dim = Dim([1, 1, -2, 0, 0, 0]);
+    pub const PRESSURE: Dim = Dim([-1, 1, -2, 0, 0, 0]);
+    pub const SPEED: Dim = Dim([1, 0, -1, 0, 0, 0]);
+    pub const DENSITY: Dim = Dim([-3, 1, 0, 0, 0, 0]);
+    pub const CONDUCTIVITY: Dim = Dim([1, 1, -3, -1, 0, 0]);
+    pub const HEAT_CAPACITY: Dim = Dim([2, 0, -2, -1, 0, 0]);
+    pub const SPECIFIC_ENERGY: Dim = Dim([2, 0, -2, 0, 0, 0]);
+    pub const EXPANSION: Dim = Dim([0, 0, 0, -1, 0, 0]);
+    pub const VISCOSITY: Dim = Dim([-1, 1, -1, 0, 0, 0]);
+    pub const HEAT_TRANSFER: Dim = Dim([0, 1, -3, -1, 0, 0]);
+    pub const AMOUNT: Dim = Dim([0, 0, 0, 0, 0, 1]);
+    pub const MOLAR_MASS: Dim = Dim([0, 1, 0, 0, 0, -1]);
 
     pub fn times(self, other: Dim) -> Dim {
         let mut out = self.0;
@@ -59,7 +61,7 @@ impl Dim {
         if let Some((_, unit)) = NAMED.iter().find(|(d, _)| d.0 == self) {
             return unit.to_string();
         }
-        let names = ["m", "kg", "s", "K", "rad"];
+        let names = ["m", "kg", "s", "K", "rad", "mol"];
         let mut parts = Vec::new();
         for (name, &e) in names.iter().zip(self.0.iter()) {
             match e {
@@ -94,6 +96,8 @@ const NAMED: &[((Dim, &str), &str)] = &[
     ((Dim::TIME, "a time"), "s"),
     ((Dim::TEMPERATURE, "a temperature"), "K"),
     ((Dim::ANGLE, "an angle"), "rad"),
+    ((Dim::AMOUNT, "an amount of substance"), "mol"),
+    ((Dim::MOLAR_MASS, "a molar mass"), "kg/mol"),
     ((Dim::POWER, "a power"), "W"),
     ((Dim::ENERGY, "an energy"), "J"),
     ((Dim::FORCE, "a force"), "N"),
@@ -109,10 +113,10 @@ const NAMED: &[((Dim, &str), &str)] = &[
         (Dim::HEAT_TRANSFER, "a heat transfer coefficient"),
         "W/(m^2 K)",
     ),
-    ((Dim([2, 0, 0, 0, 0]), "an area"), "m^2"),
-    ((Dim([3, 0, 0, 0, 0]), "a volume"), "m^3"),
-    ((Dim([0, 0, -1, 0, 0]), "a frequency"), "1/s"),
-    ((Dim([0, 0, -1, 1, 0]), "a heating rate"), "K/s"),
+    ((Dim([2, 0, 0, 0, 0, 0]), "an area"), "m^2"),
+    ((Dim([3, 0, 0, 0, 0, 0]), "a volume"), "m^3"),
+    ((Dim([0, 0, -1, 0, 0, 0]), "a frequency"), "1/s"),
+    ((Dim([0, 0, -1, 1, 0, 0]), "a heating rate"), "K/s"),
 ];
 
 /// A number in SI units with its dimension.
@@ -149,8 +153,8 @@ const PLAIN_UNITS: &[(&str, f64, Dim)] = &[
     ("K", 1.0, Dim::TEMPERATURE),
     ("deg", std::f64::consts::PI / 180.0, Dim::ANGLE),
     ("rad", 1.0, Dim::ANGLE),
-    ("Hz", 1.0, Dim([0, 0, -1, 0, 0])),
-    ("kHz", 1e3, Dim([0, 0, -1, 0, 0])),
+    ("Hz", 1.0, Dim([0, 0, -1, 0, 0, 0])),
+    ("kHz", 1e3, Dim([0, 0, -1, 0, 0, 0])),
     ("min", 60.0, Dim::TIME),
     ("h", 3600.0, Dim::TIME),
     ("%", 0.01, Dim::NONE),
@@ -165,6 +169,7 @@ const PREFIXABLE: &[(&str, f64, Dim)] = &[
     ("J", 1.0, Dim::ENERGY),
     ("Pa", 1.0, Dim::PRESSURE),
     ("N", 1.0, Dim::FORCE),
+    ("mol", 1.0, Dim::AMOUNT),
 ];
 
 const PREFIXES: &[(&str, f64)] = &[
@@ -279,5 +284,12 @@ mod tests {
             "a thermal conductivity (W/(m K))"
         );
         assert_eq!(Dim::LENGTH.pow(3).si_unit(), "m^3");
+        let g_per_mol = Dim::MASS.per(Dim::AMOUNT);
+        assert_eq!(g_per_mol, Dim::MOLAR_MASS);
+        assert_eq!(Dim::MOLAR_MASS.describe(), "a molar mass (kg/mol)");
+        assert_eq!(
+            lookup("mol").map(|u| (u.scale, u.dim)),
+            Some((1.0, Dim::AMOUNT))
+        );
     }
 }

@@ -13,7 +13,9 @@
 
 pub mod physics;
 pub mod planar;
+pub mod regime;
 pub mod validate;
+pub mod validate_evaporation;
 
 pub use validate::validate;
 
@@ -146,13 +148,30 @@ pub struct Material {
     pub boiling_k: Option<f64>,
     /// Latent heat of fusion, J/kg, released over [solidus, liquidus].
     pub latent_heat_fusion_j_per_kg: f64,
-    /// Latent heat of vaporisation, J/kg (reported only; evaporation is not modelled).
+    /// Latent heat of vaporisation, J/kg (the energy evaporation carries away per mass).
     pub latent_heat_vaporization_j_per_kg: Option<f64>,
+    /// Molar mass of the vapour, kg/mol (the alloy's mean for the stdlib alloys); with the
+    /// boiling point and the latent heat of vaporisation, what evaporation needs.
+    #[serde(default)]
+    pub molar_mass_kg_per_mol: Option<f64>,
+    /// Fraction of the evaporated flux that recondenses at the surface, in [0, 1)
+    /// (`kernel::flux::evaporation`; 0.18 by default, Anisimov 1968).
+    #[serde(default = "default_recondensation")]
+    pub recondensation: f64,
     pub solid: PhaseProperties,
     pub liquid: PhaseProperties,
     /// Gas phase properties above boiling; when None, the liquid's are used.
     pub gas: Option<PhaseProperties>,
 }
+
+/// The recondensed fraction when a plan gives none (Anisimov 1968; Knight 1979).
+pub fn default_recondensation() -> f64 {
+    DEFAULT_RECONDENSATION
+}
+
+/// See [`Material::recondensation`]: the recondensed fraction of Anisimov 1968 and Knight
+/// 1979 (sonic outflow).
+pub const DEFAULT_RECONDENSATION: f64 = 0.18;
 
 /// Properties of one phase. Thermal ones are required; mechanical ones are optional and
 /// required only when mechanics is on.
@@ -362,6 +381,8 @@ pub enum Operator {
     Laser,
     Convection,
     Radiation,
+    /// Evaporation from the top face (`kernel::flux::evaporation`).
+    Evaporation,
     LatentHeat,
     PhaseTracking,
     Mechanics,

@@ -16,6 +16,7 @@ pub enum Switch {
 pub struct Choice {
     pub convection: Switch,
     pub radiation: Switch,
+    pub evaporation: Switch,
     pub latent_heat: Switch,
     pub phase_tracking: Switch,
     pub mechanics: Switch,

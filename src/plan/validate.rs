@@ -34,6 +34,7 @@ const CHECKS: &[Check] = &[
     probe_names_are_columns,
     surface_height_has_mechanics,
     mechanical_fields_have_mechanics,
+    super::validate_evaporation::evaporation_data_is_complete,
 ];
 
 /// Most steps a forced time step may take to reach the end time.
@@ -326,6 +327,8 @@ mod tests {
                 boiling_k: None,
                 latent_heat_fusion_j_per_kg: 0.0,
                 latent_heat_vaporization_j_per_kg: None,
+                molar_mass_kg_per_mol: None,
+                recondensation: crate::plan::DEFAULT_RECONDENSATION,
                 solid: phase.clone(),
                 liquid: phase,
                 gas: None,

@@ -36,6 +36,8 @@ pub fn constant_material(
         boiling_k: None,
         latent_heat_fusion_j_per_kg: latent_j_per_kg,
         latent_heat_vaporization_j_per_kg: None,
+        molar_mass_kg_per_mol: None,
+        recondensation: hotm::plan::DEFAULT_RECONDENSATION,
         solid: phase.clone(),
         liquid: phase,
         gas: None,

@@ -45,6 +45,8 @@ pub fn elastic_material(young_pa: f64, poisson: f64, expansion_per_k: f64, rho: 
         boiling_k: None,
         latent_heat_fusion_j_per_kg: 0.0,
         latent_heat_vaporization_j_per_kg: None,
+        molar_mass_kg_per_mol: None,
+        recondensation: hotm::plan::DEFAULT_RECONDENSATION,
         solid,
         liquid,
         gas: None,

@@ -348,6 +348,8 @@ impl<'w> Lowerer<'w> {
             "boiling",
             "latent_heat",
             "latent_heat_vaporization",
+            "molar_mass",
+            "recondensation",
         ];
         if !MEMBERS.contains(&member.name.as_str()) {
             let help =

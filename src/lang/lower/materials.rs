@@ -1,5 +1,6 @@
-//! `material NAME { ... }`: the melting range, latent heats and the phase blocks with their
-//! constant or tabulated properties.
+//! `material NAME { ... }`: the melting range, latent heats, the evaporation data (boiling
+//! point, latent heat of vaporisation, molar mass, recondensed fraction) and the phase blocks
+//! with their constant or tabulated properties.
 
 use super::Lowerer;
 use crate::lang::diagnostic::{Code, Diagnostic};
@@ -23,6 +24,8 @@ impl<'w> Lowerer<'w> {
             "boiling",
             "latent_heat",
             "latent_heat_vaporization",
+            "molar_mass",
+            "recondensation",
             "solid",
             "liquid",
             "gas",
@@ -54,6 +57,8 @@ impl<'w> Lowerer<'w> {
             "latent_heat_vaporization",
             Dim::SPECIFIC_ENERGY,
         );
+        let molar_mass = self.key_quantity(scope, &entries, "molar_mass", Dim::MOLAR_MASS);
+        let recondensation = self.key_quantity(scope, &entries, "recondensation", Dim::NONE);
         for (key, example) in [
             ("solidus", "solidus = 1563 K"),
             ("liquidus", "liquidus = 1623 K"),
@@ -93,6 +98,8 @@ impl<'w> Lowerer<'w> {
             boiling_k: boiling,
             latent_heat: latent,
             latent_heat_vaporization: latent_vap,
+            molar_mass,
+            recondensation,
             solid,
             liquid,
             gas,

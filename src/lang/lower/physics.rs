@@ -34,6 +34,7 @@ impl<'w> Lowerer<'w> {
         const KEYS: &[&str] = &[
             "convection",
             "radiation",
+            "evaporation",
             "latent_heat",
             "phase_tracking",
             "mechanics",
@@ -72,6 +73,7 @@ impl<'w> Lowerer<'w> {
                 }
                 "convection" => choice.convection = switch,
                 "radiation" => choice.radiation = switch,
+                "evaporation" => choice.evaporation = switch,
                 "latent_heat" => choice.latent_heat = switch,
                 "phase_tracking" => choice.phase_tracking = switch,
                 _ => {
