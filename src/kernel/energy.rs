@@ -1,9 +1,10 @@
 //! The energy ledger of a run, J: absorbed (laser energy deposited on the body), stored
-//! (enthalpy change of the body), convected and radiated (losses through faces), and the net
-//! energy that left through fixed-temperature faces. With the enthalpy residual the ledger
-//! closes to the solver's tolerance (Newton's, or the conjugate-gradient tolerance of a linear
-//! step, `heat::newton::LINEAR_RELATIVE_TOLERANCE`):
-//! `absorbed = stored + convected + radiated + fixed_faces`.
+//! (enthalpy change of the body), convected, radiated and evaporated (losses through faces),
+//! and the net energy that left through fixed-temperature faces; beside it the evaporated
+//! mass, kg. With the enthalpy residual the ledger closes to the solver's tolerance (Newton's,
+//! or the conjugate-gradient tolerance of a linear step,
+//! `heat::newton::LINEAR_RELATIVE_TOLERANCE`):
+//! `absorbed = stored + convected + radiated + fixed_faces + evaporated`.
 //! For a plan symmetric about y = 0 every entry is for the full body (twice the half domain).
 
 use serde::{Deserialize, Serialize};
@@ -20,17 +21,24 @@ pub struct EnergyLedger {
     pub radiated_j: f64,
     /// Net energy out through fixed-temperature faces, J.
     pub fixed_faces_j: f64,
+    /// Energy carried away by evaporation, `L_v` times the evaporated mass, J.
+    #[serde(default)]
+    pub evaporated_j: f64,
+    /// Mass evaporated from the top face, kg (a diagnostic: it stays in the body).
+    #[serde(default)]
+    pub evaporated_kg: f64,
 }
 
 impl EnergyLedger {
-    /// `(absorbed - stored - convected - radiated - fixed_faces) / absorbed` (relative to the
-    /// largest entry when nothing was absorbed).
+    /// `(absorbed - stored - convected - radiated - fixed_faces - evaporated) / absorbed`
+    /// (relative to the largest entry when nothing was absorbed).
     pub fn balance_error(&self) -> f64 {
         let residual = self.absorbed_j
             - self.stored_j
             - self.convected_j
             - self.radiated_j
-            - self.fixed_faces_j;
+            - self.fixed_faces_j
+            - self.evaporated_j;
         let scale = if self.absorbed_j > 0.0 {
             self.absorbed_j
         } else {
@@ -39,6 +47,7 @@ impl EnergyLedger {
                 self.convected_j,
                 self.radiated_j,
                 self.fixed_faces_j,
+                self.evaporated_j,
             ]
             .iter()
             .fold(0.0f64, |m, v| m.max(v.abs()))
@@ -56,6 +65,8 @@ impl EnergyLedger {
             convected_j: self.convected_j * factor,
             radiated_j: self.radiated_j * factor,
             fixed_faces_j: self.fixed_faces_j * factor,
+            evaporated_j: self.evaporated_j * factor,
+            evaporated_kg: self.evaporated_kg * factor,
         }
     }
 }

@@ -11,6 +11,10 @@
 //! that changes a node by more than `max_temperature_change_k` is cut (and counted as
 //! rejected) rather than accepted wrong; after a cut the steps grow back to the forced one by
 //! the usual rules.
+//! With evaporation, a step is also bounded by the change of the evaporation flux at the top
+//! face where it boils: `theta_v |T^(n+1) - T^n| / T^2 <= MAX_EVAPORATION_LOG_CHANGE` (the flux
+//! changes by at most that many e-folds; docs/method.md section 13), rejected and retried
+//! shorter above it, and the next step aimed at 90 % of it.
 //! Step growth: docs/decisions/0014-step-growth-and-rate-memory.md; forced steps:
 //! docs/decisions/0015-forced-step-keeps-safeguards.md.
 
@@ -25,6 +29,11 @@ const RATE_MEMORY_STEPS: usize = 8;
 /// An earlier rate more than this factor above the current one is taken as a falling trend and
 /// not remembered (docs/decisions/0014-step-growth-and-rate-memory.md).
 const FALLING_RATE_RATIO: f64 = 1.3;
+
+/// Largest change of the logarithm of the evaporation flux over one step at a top-face point
+/// at or above boiling: the flux may change by at most `e` per step there (docs/method.md
+/// section 13).
+pub const MAX_EVAPORATION_LOG_CHANGE: f64 = 1.0;
 
 /// The step-size controller.
 #[derive(Clone, Debug)]
@@ -48,6 +57,8 @@ pub struct StepController {
     rejected_rate_k_per_s: Option<f64>,
     /// Accepted steps since the last temperature-change rejection.
     accepted_since_overshoot: usize,
+    /// The evaporation flux's log change of the step being accepted (0 without evaporation).
+    evaporation_log_change: f64,
 }
 
 /// Why a proposed step was refused.
@@ -58,6 +69,10 @@ pub enum Rejection {
     NegativeTemperature,
     TemperatureChange {
         change_k: f64,
+    },
+    /// The evaporation flux changed by more than `MAX_EVAPORATION_LOG_CHANGE` e-folds.
+    EvaporationChange {
+        log_change: f64,
     },
 }
 
@@ -87,6 +102,7 @@ impl StepController {
             last_rate_k_per_s: None,
             rejected_rate_k_per_s: None,
             accepted_since_overshoot: usize::MAX,
+            evaporation_log_change: 0.0,
         }
     }
 
@@ -155,6 +171,21 @@ impl StepController {
         Ok(())
     }
 
+    /// Whether the evaporation flux's log change `log_change` over an attempted step of `dt_s`
+    /// is acceptable.
+    pub fn check_evaporation(&self, log_change: f64, dt_s: f64) -> Result<(), Rejection> {
+        if log_change > MAX_EVAPORATION_LOG_CHANGE && dt_s > self.min_step_s {
+            return Err(Rejection::EvaporationChange { log_change });
+        }
+        Ok(())
+    }
+
+    /// The evaporation flux's log change of the step about to be `accepted` (it aims the next
+    /// step; not called without evaporation).
+    pub fn record_evaporation(&mut self, log_change: f64) {
+        self.evaporation_log_change = log_change;
+    }
+
     /// Step to retry with after a rejection of `dt_s`.
     pub fn cut(&mut self, dt_s: f64, why: Rejection) -> f64 {
         self.rejected_since_accept = true;
@@ -168,6 +199,9 @@ impl StepController {
             Rejection::NewtonFailed | Rejection::NegativeTemperature => 0.5 * dt_s,
             Rejection::TemperatureChange { change_k } => {
                 dt_s * (0.8 * self.max_change_k / change_k).clamp(0.2, 0.8)
+            }
+            Rejection::EvaporationChange { log_change } => {
+                dt_s * (0.8 * MAX_EVAPORATION_LOG_CHANGE / log_change).clamp(0.2, 0.8)
             }
         }
     }
@@ -209,8 +243,17 @@ impl StepController {
             2.0
         };
         let by_newton = if newton_iterations > 8 { 0.7 } else { 2.0 };
+        let by_evaporation = if self.evaporation_log_change > 0.0 {
+            0.9 * MAX_EVAPORATION_LOG_CHANGE / self.evaporation_log_change
+        } else {
+            2.0
+        };
+        self.evaporation_log_change = 0.0;
         let cap = if self.rejected_since_accept { 1.0 } else { 2.0 };
-        self.growth = by_temperature.min(by_newton).clamp(0.2, cap);
+        self.growth = by_temperature
+            .min(by_newton)
+            .min(by_evaporation)
+            .clamp(0.2, cap);
         self.rejected_since_accept = false;
         if !(clipped_to_event && self.last_dt_s.is_some_and(|last| last > dt_s)) {
             self.last_dt_s = Some(dt_s);

@@ -1,12 +1,16 @@
 //! Surface losses on the faces with convection (paper eq 20) or radiation (eq 21; docs/method.md
-//! sections 5.2, 5.3): the residual contribution `sum_s N_a A_s q_s(T_s)`, the tangent coefficient
-//! `A_s dq/dT` per surface point (the matrix `S_ab = sum_s N_a c_s N_b`), and the convected and
-//! radiated power for the ledger, W. Faces with a fixed temperature and the symmetry plane y = 0 of
-//! a symmetric plan lose nothing; convection and radiation run only when the plan's physics lists
-//! them.
+//! sections 5.2, 5.3), and evaporation from the top face (section 13): the residual
+//! contribution `sum_s N_a A_s q_s(T_s)`, the tangent coefficient `A_s dq/dT` per surface point
+//! (the matrix `S_ab = sum_s N_a c_s N_b`), and the convected, radiated and evaporated power
+//! (and the evaporated mass rate) for the ledger, W and kg/s. Faces with a fixed temperature and
+//! the symmetry plane y = 0 of a symmetric plan lose nothing; convection, radiation and
+//! evaporation run only when the plan's physics lists them. Evaporation acts on the top face
+//! only, the face the laser heats: hotm's other faces are cuts through a larger part or its
+//! substrate and stay far below boiling.
 
 use super::index::InverseIndex;
 use crate::kernel::discretization::Discretization;
+use crate::kernel::flux::evaporation::Evaporation;
 use crate::kernel::flux::{convection, radiation};
 use crate::kernel::parallel::{self, Parallelism};
 use crate::plan::{Operator, Plan};
@@ -21,6 +25,10 @@ pub struct SurfaceLosses {
     pub ambient_k: Vec<f64>,
     pub index: InverseIndex,
     pub any_radiation: bool,
+    /// The evaporation law of the domain material, when the plan's physics lists evaporation.
+    pub evaporation: Option<Evaporation>,
+    /// Per loss point: on the top face, so it evaporates (all false without evaporation).
+    pub evaporates: Vec<bool>,
 }
 
 /// Per-evaluation results of the losses.
@@ -34,6 +42,32 @@ pub struct LossState {
     pub tangent_w_per_k: Vec<f64>,
     pub convected_w: f64,
     pub radiated_w: f64,
+    /// Evaporated power `sum_s A_s L_v m_dot_s`, W, and mass rate `sum_s A_s m_dot_s`, kg/s.
+    pub evaporated_w: f64,
+    pub evaporated_kg_per_s: f64,
+    /// The hottest evaporating loss point, K (0 without evaporation).
+    pub hottest_evaporating_k: f64,
+}
+
+/// Surface powers at one temperature field, W (and kg/s for the mass rate).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LossPowers {
+    pub convected_w: f64,
+    pub radiated_w: f64,
+    pub evaporated_w: f64,
+    pub evaporated_kg_per_s: f64,
+}
+
+impl LossState {
+    /// The powers of this evaluation.
+    pub fn powers(&self) -> LossPowers {
+        LossPowers {
+            convected_w: self.convected_w,
+            radiated_w: self.radiated_w,
+            evaporated_w: self.evaporated_w,
+            evaporated_kg_per_s: self.evaporated_kg_per_s,
+        }
+    }
 }
 
 impl SurfaceLosses {
@@ -41,7 +75,19 @@ impl SurfaceLosses {
         let faces = plan.boundaries.faces();
         let convection_on = plan.physics.has(Operator::Convection);
         let radiation_on = plan.physics.has(Operator::Radiation);
-        let mut out = SurfaceLosses::default();
+        let evaporation = if plan.physics.has(Operator::Evaporation) {
+            plan.materials
+                .get(plan.domain.material)
+                .and_then(Evaporation::of_material)
+        } else {
+            None
+        };
+        /// The top face (z = max) in the order of `Boundaries::faces`.
+        const TOP: usize = 5;
+        let mut out = SurfaceLosses {
+            evaporation,
+            ..SurfaceLosses::default()
+        };
         for s in 0..disc.surface.position.len() {
             let f = disc.surface.face[s] as usize;
             let th = &faces[f].thermal;
@@ -59,10 +105,12 @@ impl SurfaceLosses {
             } else {
                 0.0
             };
-            if h_c <= 0.0 && eps <= 0.0 {
+            let evaporates = evaporation.is_some() && f == TOP;
+            if h_c <= 0.0 && eps <= 0.0 && !evaporates {
                 continue;
             }
             out.points.push(s as u32);
+            out.evaporates.push(evaporates);
             out.convection_w_per_m2_k.push(h_c);
             out.emissivity.push(eps);
             out.ambient_k.push(th.ambient_k);
@@ -78,6 +126,11 @@ impl SurfaceLosses {
 
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
+    }
+
+    /// Some loss is nonlinear in T (radiation or evaporation).
+    pub fn is_nonlinear(&self) -> bool {
+        self.any_radiation || self.evaporation.is_some()
     }
 
     /// Evaluate temperatures, powers and tangents at the loss points.
@@ -104,12 +157,37 @@ impl SurfaceLosses {
             convection::outward_flux(self.convection_w_per_m2_k[i], t_s[i], self.ambient_k[i])
         };
         let rad = |i: usize| radiation::outward_flux(self.emissivity[i], t_s[i], self.ambient_k[i]);
-        parallel::fill(par, &mut st.power_w, |i| area(i) * (conv(i).0 + rad(i).0));
+        let Some(law) = &self.evaporation else {
+            parallel::fill(par, &mut st.power_w, |i| area(i) * (conv(i).0 + rad(i).0));
+            parallel::fill(par, &mut st.tangent_w_per_k, |i| {
+                area(i) * (conv(i).1 + rad(i).1)
+            });
+            st.convected_w = parallel::sum(par, n, |i| area(i) * conv(i).0);
+            st.radiated_w = parallel::sum(par, n, |i| area(i) * rad(i).0);
+            return;
+        };
+        let evaporates = &self.evaporates;
+        // Mass flux and its slope, kg/(m^2 s) and kg/(m^2 s K); zero off the top face.
+        let mass = |i: usize| {
+            if evaporates[i] {
+                law.mass_flux(t_s[i])
+            } else {
+                (0.0, 0.0)
+            }
+        };
+        let l_v = law.latent_heat_j_per_kg;
+        parallel::fill(par, &mut st.power_w, |i| {
+            area(i) * (conv(i).0 + rad(i).0 + l_v * mass(i).0)
+        });
         parallel::fill(par, &mut st.tangent_w_per_k, |i| {
-            area(i) * (conv(i).1 + rad(i).1)
+            area(i) * (conv(i).1 + rad(i).1 + l_v * mass(i).1)
         });
         st.convected_w = parallel::sum(par, n, |i| area(i) * conv(i).0);
         st.radiated_w = parallel::sum(par, n, |i| area(i) * rad(i).0);
+        st.evaporated_kg_per_s = parallel::sum(par, n, |i| area(i) * mass(i).0);
+        st.evaporated_w = parallel::sum(par, n, |i| area(i) * l_v * mass(i).0);
+        st.hottest_evaporating_k =
+            parallel::max(par, n, |i| if evaporates[i] { t_s[i] } else { 0.0 });
     }
 
     /// Residual contribution of node `a`: sum_s N_a A_s q_s, W.

@@ -13,7 +13,7 @@ use super::capacity::LumpedCapacity;
 use super::cg::{self, CgWorkspace};
 use super::conduction::Conduction;
 use super::configuration::{Configuration, ConfigurationUpdate};
-use super::losses::{LossState, SurfaceLosses};
+use super::losses::{LossPowers, LossState, SurfaceLosses};
 use crate::kernel::discretization::Discretization;
 use crate::kernel::material::ThermalMaterial;
 use crate::kernel::parallel::{self, Parallelism};
@@ -117,9 +117,15 @@ pub struct StepReport {
     pub cg_iterations: usize,
     /// Final ||R|| / ||Q||.
     pub relative_residual: f64,
-    /// Convected and radiated power at the new temperatures, W.
+    /// Convected, radiated and evaporated power at the new temperatures, W.
     pub convected_w: f64,
     pub radiated_w: f64,
+    pub evaporated_w: f64,
+    /// Evaporated mass rate at the new temperatures, kg/s.
+    pub evaporated_kg_per_s: f64,
+    /// The hottest evaporating surface point at the new temperatures, K (0 without
+    /// evaporation).
+    pub hottest_evaporating_k: f64,
     /// Net power into the body through held nodes at the new temperatures, W
     /// (`sum_fixed R_a` with R evaluated as for free nodes).
     pub fixed_inflow_w: f64,
@@ -193,7 +199,7 @@ impl<'a> HeatSolver<'a> {
         let n = disc.nodes.position.len();
         let capacity = LumpedCapacity::build(disc, &materials);
         let variable_conductivity = materials.iter().any(|m| !m.constant_conductivity);
-        let linear = materials.iter().all(|m| m.is_linear) && !losses.any_radiation;
+        let linear = materials.iter().all(|m| m.is_linear) && !losses.is_nonlinear();
         // Auto: assemble whenever k is fixed within a step (constant, or predicted once per
         // step); matrix-free only when k changes at every Newton iterate.
         // Memory guard: the CSR matrix (12 bytes an entry, its size estimated from sampled
@@ -371,14 +377,36 @@ impl<'a> HeatSolver<'a> {
     }
 
     /// F(T) = K T + losses at `t`, W (for the first step of a theta < 1 scheme); returns the
-    /// convected and radiated power, W.
-    pub fn flux(&mut self, t: &[f64], flux_w: &mut [f64]) -> (f64, f64) {
+    /// convected, radiated and evaporated power, W, and the evaporated mass rate, kg/s.
+    pub fn flux(&mut self, t: &[f64], flux_w: &mut [f64]) -> LossPowers {
         self.evaluate(t, flux_w, true);
         if self.losses.is_empty() {
-            (0.0, 0.0)
+            LossPowers::default()
         } else {
-            (self.loss_state.convected_w, self.loss_state.radiated_w)
+            self.loss_state.powers()
         }
+    }
+
+    /// The surface temperatures at the loss points of the last evaluation, K.
+    pub fn loss_point_temperatures(&self) -> &[f64] {
+        &self.loss_state.temperature_k
+    }
+
+    /// Evaluate the losses alone at `t` and return the loss points' temperatures, K.
+    pub fn surface_temperatures(&mut self, t: &[f64]) -> &[f64] {
+        if !self.losses.is_empty() {
+            self.losses
+                .evaluate(self.par, &self.disc, t, &mut self.loss_state);
+        }
+        &self.loss_state.temperature_k
+    }
+
+    /// The node of largest weight in the support of surface point `s` (for reports).
+    pub fn nearest_support_node(&self, s: usize) -> usize {
+        let sup = &self.disc.surface_supports;
+        sup.row(s)
+            .max_by(|&a, &b| sup.value[a].total_cmp(&sup.value[b]))
+            .map_or(0, |k| sup.node[k] as usize)
     }
 
     /// Solve one step. `t` holds the initial guess on entry and the solution on success;
@@ -516,6 +544,11 @@ impl<'a> HeatSolver<'a> {
                 report.newton_iterations = iteration;
                 report.convected_w = self.loss_state.convected_w * lossy as u8 as f64;
                 report.radiated_w = self.loss_state.radiated_w * lossy as u8 as f64;
+                if lossy && self.losses.evaporation.is_some() {
+                    report.evaporated_w = self.loss_state.evaporated_w;
+                    report.evaporated_kg_per_s = self.loss_state.evaporated_kg_per_s;
+                    report.hottest_evaporating_k = self.loss_state.hottest_evaporating_k;
+                }
                 report.fixed_inflow_w = self
                     .fixed
                     .iter()

@@ -30,7 +30,7 @@ pub use error::KernelError;
 pub use observer::{NoObserver, Observer, StepView};
 pub use options::{DiscretizationChoice, RunOptions};
 pub use profile::RunProfile;
-pub use results::{Counts, RunResults, Timings};
+pub use results::{Counts, EvaporationReport, RunResults, Timings};
 
 use super::discretization::{Discretization, ShapeEvaluator};
 use super::grid_fixture;

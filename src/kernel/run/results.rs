@@ -15,7 +15,7 @@ pub struct Counts {
     pub material_points: usize,
     pub surface_points: usize,
     pub steps: usize,
-    /// Attempted steps refused and retried shorter; the sum of the three causes below.
+    /// Attempted steps refused and retried shorter; the sum of the four causes below.
     pub rejected_steps: usize,
     /// Rejections because Newton did not converge (or produced a non-finite value).
     pub rejected_newton: usize,
@@ -23,6 +23,10 @@ pub struct Counts {
     pub rejected_negative_temperature: usize,
     /// Rejections because a node changed by more than `plan.time.max_temperature_change_k`.
     pub rejected_temperature_change: usize,
+    /// Rejections because the evaporation flux of a boiling top-face point changed by more
+    /// than `stepper::MAX_EVAPORATION_LOG_CHANGE` e-folds.
+    #[serde(default)]
+    pub rejected_evaporation_change: usize,
     pub newton_iterations: usize,
     pub cg_iterations: usize,
     /// Stored conduction matrix entries (0 when matrix-free).
@@ -38,6 +42,16 @@ pub struct Timings {
     pub steps_s: f64,
     pub measure_s: f64,
     pub total_s: f64,
+}
+
+/// What evaporation did over a run (`kernel::flux::evaporation`). The energy and mass are in
+/// the ledger (`EnergyLedger::evaporated_j`, `evaporated_kg`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EvaporationReport {
+    /// The hottest evaporating top-face surface point at the end of any accepted step, K.
+    pub peak_surface_temperature_k: f64,
+    /// The recoil pressure `0.54 p_sat` there, Pa (absolute).
+    pub peak_recoil_pressure_pa: f64,
 }
 
 /// Results of a run. Energies are for the full body (a symmetric half domain is doubled).
@@ -59,6 +73,9 @@ pub struct RunResults {
     /// The cost of the two-way coupling (None unless heat ran on the moved body).
     #[serde(default)]
     pub coupling: Option<CouplingReport>,
+    /// What evaporation did (None when the plan leaves evaporation out).
+    #[serde(default)]
+    pub evaporation: Option<EvaporationReport>,
     /// Profile and debug data, when `RunOptions::profile` asked for them.
     #[serde(default)]
     pub profile: Option<RunProfile>,

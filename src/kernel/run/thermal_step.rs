@@ -39,6 +39,14 @@ pub(super) struct ThermalState<'a> {
     flux_new: Vec<f64>,
     /// Convected, radiated and fixed-face power at T^n, W (the ledger's (1 - theta) part).
     losses_old: (f64, f64, f64),
+    /// Evaporated power (W) and mass rate (kg/s) at T^n (the ledger's (1 - theta) part).
+    evaporation_old: (f64, f64),
+    /// Temperatures at the loss points at T^n, K (for the evaporation step rule; empty
+    /// without evaporation).
+    surface_old: Vec<f64>,
+    /// The hottest evaporating surface point over the accepted steps, K (0 without
+    /// evaporation).
+    pub peak_evaporating_k: f64,
     energy_in: Vec<f64>,
     trial: Vec<f64>,
     weights: Vec<(u32, f64)>,
@@ -50,6 +58,8 @@ pub(super) struct ThermalState<'a> {
 pub(super) struct AcceptedStep {
     pub report: StepReport,
     deposit: Deposit,
+    /// The evaporation flux's largest log change over the step (0 without evaporation).
+    pub evaporation_log_change: f64,
 }
 
 /// Why an attempted step was refused, with what the error needs if it cannot be retried.
@@ -60,6 +70,9 @@ pub(super) enum RejectedStep {
     NegativeTemperature { node: usize },
     /// A node changed by more than the bound.
     TemperatureChange { change_k: f64, node: usize },
+    /// The evaporation flux of a boiling top-face point changed by more than the bound
+    /// (`stepper::MAX_EVAPORATION_LOG_CHANGE`), at the node nearest that point.
+    EvaporationChange { log_change: f64, node: usize },
 }
 
 /// The outcome of `ThermalState::try_step`.
@@ -76,6 +89,9 @@ impl RejectedStep {
             RejectedStep::NegativeTemperature { .. } => Rejection::NegativeTemperature,
             &RejectedStep::TemperatureChange { change_k, .. } => {
                 Rejection::TemperatureChange { change_k }
+            }
+            &RejectedStep::EvaporationChange { log_change, .. } => {
+                Rejection::EvaporationChange { log_change }
             }
         }
     }
@@ -102,6 +118,10 @@ impl RejectedStep {
             ),
             RejectedStep::TemperatureChange { change_k, node } => (
                 format!("a node changed by {change_k:.1} K in a step of {dt:.3e} s, and a shorter step would fall below the minimum step {min_step_s:.3e} s"),
+                Some(disc.nodes.position[*node]),
+            ),
+            RejectedStep::EvaporationChange { log_change, node } => (
+                format!("the evaporation flux of the top face changed by a factor e^{log_change:.2} in a step of {dt:.3e} s, and a shorter step would fall below the minimum step {min_step_s:.3e} s"),
                 Some(disc.nodes.position[*node]),
             ),
         }
@@ -165,10 +185,16 @@ impl<'a> ThermalState<'a> {
         let enthalpy_initial: f64 = enthalpy_old.iter().sum();
         let mut flux_old = vec![0.0; n];
         let mut losses_old = (0.0, 0.0, 0.0);
+        let mut evaporation_old = (0.0, 0.0);
         if theta < 1.0 {
-            let (convected_w, radiated_w) = solver.flux(&temperature, &mut flux_old);
-            losses_old = (convected_w, radiated_w, 0.0);
+            let powers = solver.flux(&temperature, &mut flux_old);
+            losses_old = (powers.convected_w, powers.radiated_w, 0.0);
+            evaporation_old = (powers.evaporated_w, powers.evaporated_kg_per_s);
         }
+        let surface_old = match solver.losses.evaporation {
+            Some(_) => solver.surface_temperatures(&temperature).to_vec(),
+            None => Vec::new(),
+        };
         Ok(ThermalState {
             solver,
             laser,
@@ -182,6 +208,9 @@ impl<'a> ThermalState<'a> {
             flux_old,
             flux_new: vec![0.0; n],
             losses_old,
+            evaporation_old,
+            surface_old,
+            peak_evaporating_k: 0.0,
             energy_in: vec![0.0; n],
             trial: vec![0.0; n],
             weights: Vec::new(),
@@ -231,14 +260,29 @@ impl<'a> ThermalState<'a> {
                 if let Some(node) = trial.iter().position(|&v| v < 0.0) {
                     return Attempt::Rejected(RejectedStep::NegativeTemperature { node });
                 }
-                // The controller refuses a step for its largest change only.
-                match control.check(report.max_change_k, dt) {
-                    Err(_) => Attempt::Rejected(RejectedStep::TemperatureChange {
+                // The controller refuses a step for its largest change, and with evaporation
+                // for the change of the flux where the top face boils.
+                if control.check(report.max_change_k, dt).is_err() {
+                    return Attempt::Rejected(RejectedStep::TemperatureChange {
                         change_k: report.max_change_k,
                         node: report.max_change_node,
-                    }),
-                    Ok(()) => Attempt::Accepted(AcceptedStep { report, deposit }),
+                    });
                 }
+                let evaporation = self.evaporation_log_change();
+                if let Some((log_change, point)) = evaporation {
+                    if control.check_evaporation(log_change, dt).is_err() {
+                        let node = self.solver.nearest_support_node(point);
+                        return Attempt::Rejected(RejectedStep::EvaporationChange {
+                            log_change,
+                            node,
+                        });
+                    }
+                }
+                Attempt::Accepted(AcceptedStep {
+                    report,
+                    deposit,
+                    evaporation_log_change: evaporation.map_or(0.0, |e| e.0),
+                })
             }
         }
     }
@@ -254,6 +298,17 @@ impl<'a> ThermalState<'a> {
         ledger.radiated_j += dt * (theta * report.radiated_w + (1.0 - theta) * losses_old.1);
         ledger.fixed_faces_j -= dt * report.fixed_inflow_w;
         self.losses_old = (report.convected_w, report.radiated_w, report.fixed_inflow_w);
+        if self.solver.losses.evaporation.is_some() {
+            let old = self.evaporation_old;
+            ledger.evaporated_j += dt * (theta * report.evaporated_w + (1.0 - theta) * old.0);
+            ledger.evaporated_kg +=
+                dt * (theta * report.evaporated_kg_per_s + (1.0 - theta) * old.1);
+            self.evaporation_old = (report.evaporated_w, report.evaporated_kg_per_s);
+            self.peak_evaporating_k = self.peak_evaporating_k.max(report.hottest_evaporating_k);
+            // The solver's last evaluation is this step's converged one.
+            self.surface_old
+                .copy_from_slice(self.solver.loss_point_temperatures());
+        }
         self.previous.copy_from_slice(&self.temperature);
         self.temperature.copy_from_slice(&self.trial);
         std::mem::swap(&mut self.flux_old, &mut self.flux_new);
@@ -273,10 +328,36 @@ impl<'a> ThermalState<'a> {
     ) {
         hand_to_heat(mech, two_way, reference, &mut self.solver, &mut self.laser);
         if self.theta < 1.0 {
-            let (convected_w, radiated_w) = self.solver.flux(&self.temperature, &mut self.flux_old);
-            self.losses_old.0 = convected_w;
-            self.losses_old.1 = radiated_w;
+            let powers = self.solver.flux(&self.temperature, &mut self.flux_old);
+            self.losses_old.0 = powers.convected_w;
+            self.losses_old.1 = powers.radiated_w;
+            self.evaporation_old = (powers.evaporated_w, powers.evaporated_kg_per_s);
         }
+        if self.solver.losses.evaporation.is_some() {
+            self.surface_old = self.solver.surface_temperatures(&self.temperature).to_vec();
+        }
+    }
+
+    /// The largest log change of the evaporation flux over the trial step at a top-face point
+    /// at or above boiling, `theta_v |T^(n+1) - T^n| / max(T^n, T^(n+1))^2`, and that point
+    /// (the solver's last evaluation is the trial's converged one); None without evaporation
+    /// or when no point boils.
+    fn evaporation_log_change(&self) -> Option<(f64, usize)> {
+        let losses = &self.solver.losses;
+        let law = losses.evaporation.as_ref()?;
+        let now = self.solver.loss_point_temperatures();
+        let mut worst: Option<(f64, usize)> = None;
+        for (i, (&t1, &t0)) in now.iter().zip(&self.surface_old).enumerate() {
+            let hot = t1.max(t0);
+            if !losses.evaporates[i] || hot < law.boiling_k {
+                continue;
+            }
+            let change = law.theta_k() * (t1 - t0).abs() / (hot * hot);
+            if worst.is_none_or(|w| change > w.0) {
+                worst = Some((change, losses.points[i] as usize));
+            }
+        }
+        worst
     }
 
     /// The ledger so far on the simulated body (a symmetric half domain not yet doubled),

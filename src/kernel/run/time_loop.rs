@@ -11,7 +11,7 @@ use super::error::{numerical, KernelError};
 use super::observer::{Observer, StepView};
 use super::options::RunOptions;
 use super::profile::RunProfile;
-use super::results::{Counts, RunResults, Timings};
+use super::results::{Counts, EvaporationReport, RunResults, Timings};
 use super::thermal_step::{Attempt, ThermalState};
 use crate::kernel::discretization::{Discretization, ShapeEvaluator};
 use crate::kernel::energy::EnergyLedger;
@@ -106,6 +106,7 @@ pub(super) fn time_loop(
                 Rejection::NewtonFailed => counts.rejected_newton += 1,
                 Rejection::NegativeTemperature => counts.rejected_negative_temperature += 1,
                 Rejection::TemperatureChange { .. } => counts.rejected_temperature_change += 1,
+                Rejection::EvaporationChange { .. } => counts.rejected_evaporation_change += 1,
             }
             let next = control.cut(dt, why);
             if next < control.min_step_s {
@@ -135,6 +136,9 @@ pub(super) fn time_loop(
             if let Some(coupling) = two_way.as_mut() {
                 thermal.move_body(mech, coupling, disc);
             }
+        }
+        if step.evaporation_log_change > 0.0 {
+            control.record_evaporation(step.evaporation_log_change);
         }
         control.accepted(
             dt,
@@ -200,6 +204,13 @@ pub(super) fn time_loop(
             assembly_s: conduction.assembly_s,
             assemblies: conduction.assemblies,
             ..c.report
+        }),
+        evaporation: thermal.solver.losses.evaporation.map(|law| {
+            let peak = thermal.peak_evaporating_k;
+            EvaporationReport {
+                peak_surface_temperature_k: peak,
+                peak_recoil_pressure_pa: law.recoil_pressure_pa(peak),
+            }
         }),
         temperature_k: thermal.temperature,
         profile,
