@@ -9,7 +9,7 @@
 //! substrate and stay far below boiling.
 
 use super::index::InverseIndex;
-use crate::kernel::discretization::Discretization;
+use crate::kernel::discretization::{Discretization, FaceId};
 use crate::kernel::flux::evaporation::Evaporation;
 use crate::kernel::flux::{convection, radiation};
 use crate::kernel::parallel::{self, Parallelism};
@@ -82,8 +82,7 @@ impl SurfaceLosses {
         } else {
             None
         };
-        /// The top face (z = max) in the order of `Boundaries::faces`.
-        const TOP: usize = 5;
+        const TOP: usize = FaceId::ZMax as usize;
         let mut out = SurfaceLosses {
             evaporation,
             ..SurfaceLosses::default()
