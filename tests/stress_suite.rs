@@ -172,9 +172,9 @@ fn latent_heat_ten_times_over_one_kelvin() {
     assert!(f(&coarse, "melt_pool.depth_m") > 0.0, "the track melts");
 }
 
-/// 1 kW into a 20 um spot: the surface passes twice the boiling point within a few steps;
-/// hotm models no evaporation, so the run stops and says so instead of reporting the
-/// 145,000 K it used to reach.
+/// 1 kW into a 20 um spot: the absorbed peak intensity, 5.6e11 W/m^2, is carried away by
+/// evaporation only at 2.26 times the boiling point, so the surface passes twice boiling within
+/// a few steps even with evaporation on, and the run stops and says why (a deep keyhole).
 #[test]
 fn high_power_small_spot_is_refused_above_twice_boiling() {
     refused(
@@ -184,7 +184,8 @@ fn high_power_small_spot_is_refused_above_twice_boiling() {
         &[
             "error[kernel::numerical]",
             "boiling point (3186 K)",
-            "no evaporation",
+            "only at a surface temperature of 7205 K (2.26 times boiling)",
+            "deep keyhole",
             "help: lower the power",
         ],
     );

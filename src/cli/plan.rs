@@ -125,12 +125,31 @@ fn summary(plan: &hotm::Plan, file: &Path, limit: Option<u64>) -> String {
     if let Some(why) = hotm::compile::physics::mechanics_reason(plan) {
         let _ = writeln!(s, "  mechanics  on: {why}");
     }
+    if let Some(why) = hotm::compile::evaporation::evaporation_reason(plan) {
+        let _ = writeln!(s, "  evaporation on: {why}");
+    }
     for left in &plan.physics.left_out {
         let _ = writeln!(
             s,
             "  left out   {}: {}",
             op_name(left.operator),
             left.reason
+        );
+    }
+    if let Some(r) = hotm::plan::regime::track_regime(plan) {
+        let _ = writeln!(
+            s,
+            "  regime     {}: normalised enthalpy {:.2} at {} W, {} m/s (conduction below {:.2}, keyhole above {}; King et al. 2014){}",
+            r.regime.name(),
+            r.normalised_enthalpy,
+            r.power_w,
+            round(r.speed_m_per_s),
+            r.conduction_below,
+            r.keyhole_above,
+            match r.regime {
+                hotm::plan::regime::Regime::Keyhole => ": a thermal-only melt-pool depth is a lower bound",
+                _ => "",
+            }
         );
     }
     let _ = writeln!(

@@ -203,8 +203,13 @@ fn human_summary(s: &Summary) -> String {
     let rejected = if c.rejected_steps == 0 {
         "0 rejected".to_string()
     } else {
+        let evaporation = if c.rejected_evaporation_change > 0 {
+            format!(", {} evaporation change", c.rejected_evaporation_change)
+        } else {
+            String::new()
+        };
         format!(
-            "{} rejected: {} Newton, {} temperature change, {} below 0 K",
+            "{} rejected: {} Newton, {} temperature change, {} below 0 K{evaporation}",
             c.rejected_steps,
             c.rejected_newton,
             c.rejected_temperature_change,
@@ -231,11 +236,32 @@ fn human_summary(s: &Summary) -> String {
     }
     let _ = writeln!(out, "  peak temperature {:.0} K", s.peak_temperature_k);
     let e = &s.energy;
+    let evaporated = match (e.evaporated_j, e.evaporated_kg) {
+        (Some(j), Some(kg)) => format!(", evaporated {j:.3e} J ({kg:.3e} kg)"),
+        _ => String::new(),
+    };
     let _ = writeln!(
         out,
-        "  energy: absorbed {:.4e} J, stored {:.4e} J, convected {:.3e} J, radiated {:.3e} J, balance error {:.1e}",
+        "  energy: absorbed {:.4e} J, stored {:.4e} J, convected {:.3e} J, radiated {:.3e} J{evaporated}, balance error {:.1e}",
         e.absorbed_j, e.stored_j, e.convected_j, e.radiated_j, e.balance_error
     );
+    if let Some(v) = &s.evaporation {
+        let _ = writeln!(
+            out,
+            "  evaporation: peak surface temperature {:.0} K, recoil pressure {:.3e} Pa there (0.54 p_sat; reported, not applied)",
+            v.peak_surface_temperature_k, v.peak_recoil_pressure_pa
+        );
+    }
+    if let Some(r) = &s.regime {
+        let _ = writeln!(
+            out,
+            "  regime: {} (normalised enthalpy {:.2}; conduction below {:.2}, keyhole above {}, King et al. 2014)",
+            r.regime.name(),
+            r.normalised_enthalpy,
+            r.conduction_below,
+            r.keyhole_above
+        );
+    }
     if let Some(m) = &s.mechanics {
         let _ = writeln!(
             out,

@@ -1,24 +1,26 @@
 //! The `physics = auto` rule of evaporation, and the reason `hotm plan` gives for it.
 //!
 //! Evaporation (`kernel::flux::evaporation`) is on when the recipe says `physics { evaporation
-//! = on }`, or, under `auto`, when the scene can reach boiling: the conduction-only peak
-//! estimate of `plan::regime` (an upper bound without lateral conduction or losses) reaches
-//! [`EVAPORATION_ONSET_FRACTION`] of the domain material's boiling point. Below that the flux
-//! is under 0.3 % of the beam's peak intensity for the stdlib alloys, so a scene that stays far
-//! below boiling pays nothing for it. Evaporation needs the material's boiling point, latent
-//! heat of vaporisation and molar mass: forced on without them is an error; under `auto` a
-//! scene that would need it without them runs without it, with a warning saying what is
-//! missing.
+//! = on }`, or, under `auto`, when the scene can reach boiling: the surface peak estimate of
+//! `plan::regime` reaches the domain material's boiling point. For a moving beam that is
+//! King et al. 2014's conduction threshold `N = pi T_b / T_m`, so `auto` runs evaporation in
+//! the transition and keyhole regimes and leaves a conduction-mode track to conduction; a
+//! still beam (a dwell) counts by the steady peak of a still Gaussian. Evaporation needs the
+//! material's boiling point, latent heat of vaporisation and molar mass: forced on without them
+//! is an error; under `auto` a scene that would need it without them runs without it, with a
+//! warning saying what is missing.
 
 use crate::diagnostic::{Code, Diagnostic, Span};
 use crate::lang::recipe;
 use crate::plan::physics::Switch;
-use crate::plan::regime::conduction_peak_estimate_k;
+use crate::plan::regime::surface_peak_estimate_k;
 use crate::plan::{LeftOut, Operator, Plan};
 
-/// The fraction of the boiling point the conduction-only peak estimate must reach for `auto`
-/// to turn evaporation on.
-pub const EVAPORATION_ONSET_FRACTION: f64 = 0.75;
+/// The fraction of the boiling point the surface peak estimate must reach for `auto` to turn
+/// evaporation on: 1, King et al. 2014's threshold. A conduction-mode track may still peak
+/// somewhat above boiling in a run (the estimate neglects the rise of the properties and the
+/// latent heat); the summary then warns that evaporation was left out.
+pub const EVAPORATION_ONSET_FRACTION: f64 = 1.0;
 
 /// What evaporation data the material lacks, as recipe keys.
 fn missing_data(m: &recipe::Material) -> Vec<&'static str> {
@@ -39,7 +41,7 @@ fn missing_data(m: &recipe::Material) -> Vec<&'static str> {
 /// and the scan a laser-on segment.
 fn estimate_and_onset(plan: &Plan) -> Option<(f64, f64)> {
     let boiling = plan.materials.get(plan.domain.material)?.boiling_k?;
-    let estimate = conduction_peak_estimate_k(plan)?;
+    let estimate = surface_peak_estimate_k(plan)?;
     Some((estimate, EVAPORATION_ONSET_FRACTION * boiling))
 }
 
@@ -86,14 +88,14 @@ pub(super) fn decide(
                 .left_out
                 .push(left_out("no laser-on segment heats the body".into())),
             Some((t, onset)) if t < onset => plan.physics.left_out.push(left_out(format!(
-                "the conduction-only peak estimate, {t:.0} K, stays below {EVAPORATION_ONSET_FRACTION} T_b = {onset:.0} K"
+                "the surface peak estimate, {t:.0} K, stays below the boiling point, {onset:.0} K (conduction regime; `physics {{ evaporation = on }}` turns it on)"
             ))),
             Some((t, _)) if !missing.is_empty() => {
                 out.push(
                     Diagnostic::warning(
                         Code::MissingProperty,
                         format!(
-                            "the scene can reach boiling (conduction-only peak estimate {t:.0} K) but {}, so it runs without evaporation",
+                            "the scene can reach boiling (surface peak estimate {t:.0} K) but {}, so it runs without evaporation",
                             lacks()
                         ),
                         used_at,
@@ -103,7 +105,7 @@ pub(super) fn decide(
                     .with_help("add `boiling`, `latent_heat_vaporization` and `molar_mass` to the material (docs/materials.md), or write `physics { evaporation = off }` to silence this"),
                 );
                 plan.physics.left_out.push(left_out(format!(
-                    "{} (the scene can reach boiling: conduction-only peak estimate {t:.0} K)",
+                    "{} (the scene can reach boiling: surface peak estimate {t:.0} K)",
                     lacks()
                 )));
             }
@@ -120,9 +122,9 @@ pub fn evaporation_reason(plan: &Plan) -> Option<String> {
         return None;
     }
     Some(match estimate_and_onset(plan) {
-        Some((t, onset)) if t >= onset => format!(
-            "the conduction-only peak estimate, {t:.0} K, reaches {EVAPORATION_ONSET_FRACTION} T_b = {onset:.0} K"
-        ),
+        Some((t, onset)) if t >= onset => {
+            format!("the surface peak estimate, {t:.0} K, reaches the boiling point, {onset:.0} K")
+        }
         _ => "turned on in the recipe (`physics { evaporation = on }`)".into(),
     })
 }

@@ -2,6 +2,7 @@
 //! SI units, field names ending in their unit, no NaN (absent values are `null`).
 
 use crate::measure::Simulation;
+use crate::plan::regime::{track_regime, Regime, RegimeEstimate};
 use crate::plan::{Operator, Plan};
 use serde::{Deserialize, Serialize};
 
@@ -29,7 +30,33 @@ pub struct EnergySummary {
     /// Net energy out through fixed-temperature faces, J.
     #[serde(rename = "fixed_faces_J")]
     pub fixed_faces_j: f64,
+    /// Energy carried away by evaporation, J, and the evaporated mass, kg (present when the
+    /// plan runs evaporation).
+    #[serde(
+        rename = "evaporated_J",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub evaporated_j: Option<f64>,
+    #[serde(
+        rename = "evaporated_kg",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub evaporated_kg: Option<f64>,
     pub balance_error: f64,
+}
+
+/// What evaporation did (present when the plan runs evaporation).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvaporationSummary {
+    /// The hottest evaporating top-face point at the end of any step, K.
+    #[serde(rename = "peak_surface_temperature_K")]
+    pub peak_surface_temperature_k: f64,
+    /// The recoil pressure `0.54 p_sat` there, Pa (absolute).
+    pub peak_recoil_pressure_pa: f64,
+    /// Whether the recoil pressure acts on the body (it is reported only: false).
+    pub recoil_applied: bool,
 }
 
 /// Sizes of the run.
@@ -39,7 +66,7 @@ pub struct CountsSummary {
     pub material_points: usize,
     pub surface_points: usize,
     pub steps: usize,
-    /// Attempted steps refused and retried shorter (the sum of the three causes below).
+    /// Attempted steps refused and retried shorter (the sum of the causes below).
     pub rejected_steps: usize,
     /// Rejected because Newton did not converge.
     #[serde(default)]
@@ -50,6 +77,10 @@ pub struct CountsSummary {
     /// Rejected because a node changed by more than the step's temperature bound (`max_dT`).
     #[serde(default)]
     pub rejected_temperature_change: usize,
+    /// Rejected because the evaporation flux of a boiling surface point changed by more than
+    /// `kernel::stepper::MAX_EVAPORATION_LOG_CHANGE` e-folds (absent when none was).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub rejected_evaporation_change: usize,
     pub newton_iterations: usize,
     pub cg_iterations: usize,
     /// Stored conduction matrix entries (0 when matrix-free).
@@ -116,11 +147,21 @@ pub struct Summary {
     /// Wall-time split, s.
     pub timings: crate::kernel::run::Timings,
     /// Results the run produced but that lie outside what the model covers (for example a
-    /// peak temperature above the boiling point, where evaporation is not modelled).
+    /// peak temperature above the boiling point in a run without evaporation).
     #[serde(default)]
     pub warnings: Vec<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mechanics: Option<MechanicsSummary>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub evaporation: Option<EvaporationSummary>,
+    /// The melting regime of the track (`plan::regime`; absent without a moving laser-on
+    /// segment or a boiling point).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regime: Option<RegimeEstimate>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Largest finest spacing, in thermal layers `sqrt(kappa r / v)`, before the summary warns.
@@ -153,12 +194,26 @@ fn warnings(plan: &Plan, simulation: &Simulation) -> Vec<String> {
     let mut out = Vec::new();
     if let Some(material) = plan.materials.get(plan.domain.material) {
         if let Some(boiling) = material.boiling_k {
-            if simulation.peak_temperature_k > boiling {
+            let peak = simulation.peak_temperature_k;
+            if peak > boiling && !plan.physics.has(Operator::Evaporation) {
                 out.push(format!(
-                    "peak temperature {:.0} K is above the boiling point ({boiling:.0} K) of `{}`: evaporation and recoil are not modelled, so temperatures above boiling (and a pool shaped by them) are those of pure conduction",
-                    simulation.peak_temperature_k, material.id
+                    "peak temperature {peak:.0} K is above the boiling point ({boiling:.0} K) of `{}`: evaporation is left out of this run (`hotm plan` says why; `physics {{ evaporation = on }}` turns it on) and recoil is not applied, so temperatures above boiling (and a pool shaped by them) are those of pure conduction",
+                    material.id
+                ));
+            } else if peak > boiling {
+                out.push(format!(
+                    "peak temperature {peak:.0} K is above the boiling point ({boiling:.0} K) of `{}`: evaporation cools the surface, but its recoil pressure is reported, not applied, so the surface stays flat and the pool is shaped by heat flow alone",
+                    material.id
                 ));
             }
+        }
+    }
+    if let Some(r) = track_regime(plan) {
+        if r.regime == Regime::Keyhole {
+            out.push(format!(
+                "the track is in the keyhole regime (normalised enthalpy {:.1} above {}, King et al. 2014): hotm models no vapour depression, so its melt-pool depth is a lower bound",
+                r.normalised_enthalpy, r.keyhole_above
+            ));
         }
     }
     if let Some((layer_m, speed)) = thermal_layer_m(plan) {
@@ -207,6 +262,8 @@ impl Summary {
                 convected_j: e.convected_j,
                 radiated_j: e.radiated_j,
                 fixed_faces_j: e.fixed_faces_j,
+                evaporated_j: results.evaporation.map(|_| e.evaporated_j),
+                evaporated_kg: results.evaporation.map(|_| e.evaporated_kg),
                 balance_error: results.balance_error,
             },
             counts: CountsSummary {
@@ -218,6 +275,7 @@ impl Summary {
                 rejected_newton: results.counts.rejected_newton,
                 rejected_negative_temperature: results.counts.rejected_negative_temperature,
                 rejected_temperature_change: results.counts.rejected_temperature_change,
+                rejected_evaporation_change: results.counts.rejected_evaporation_change,
                 newton_iterations: results.counts.newton_iterations,
                 cg_iterations: results.counts.cg_iterations,
                 matrix_entries: results.counts.matrix_entries,
@@ -252,6 +310,12 @@ impl Summary {
                 mass_error: m.mass_error,
                 wall_time_s: m.wall_time_s,
             }),
+            evaporation: results.evaporation.map(|v| EvaporationSummary {
+                peak_surface_temperature_k: v.peak_surface_temperature_k,
+                peak_recoil_pressure_pa: v.peak_recoil_pressure_pa,
+                recoil_applied: false,
+            }),
+            regime: track_regime(plan),
         }
     }
 
@@ -274,6 +338,25 @@ impl Summary {
         check("energy.convected_J", self.energy.convected_j);
         check("energy.radiated_J", self.energy.radiated_j);
         check("energy.balance_error", self.energy.balance_error);
+        if let Some(x) = self.energy.evaporated_j {
+            check("energy.evaporated_J", x);
+        }
+        if let Some(x) = self.energy.evaporated_kg {
+            check("energy.evaporated_kg", x);
+        }
+        if let Some(v) = &self.evaporation {
+            check(
+                "evaporation.peak_surface_temperature_K",
+                v.peak_surface_temperature_k,
+            );
+            check(
+                "evaporation.peak_recoil_pressure_pa",
+                v.peak_recoil_pressure_pa,
+            );
+        }
+        if let Some(r) = &self.regime {
+            check("regime.normalised_enthalpy", r.normalised_enthalpy);
+        }
         if let Some(m) = &self.mechanics {
             check("mechanics.max_surface_rise_m", m.max_surface_rise_m);
             check("mechanics.max_von_mises_pa", m.max_von_mises_pa);

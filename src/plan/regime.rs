@@ -19,21 +19,18 @@
 //! and the liquid's at the liquidus (density, conductivity, heat capacity). A top-hat beam is
 //! treated with the same formula and `sigma = r / 2`.
 //!
-//! The conduction-only peak estimate (an upper bound of a constant-property half-space without
-//! losses; evaporation off): for a moving beam the 1-D centreline peak of a fast Gaussian,
-//! `T0 + (F / 2 pi) N T_m` with `F = max_s int_{-inf}^{s} exp(-x^2/2) (s - x)^(-1/2) dx = 2.5596`
-//! (no lateral conduction), and for any beam the steady peak of a still Gaussian,
-//! `T0 + A P / (sqrt(2 pi) r k)`; the smaller of the two, the largest over the laser-on
-//! segments.
+//! The surface peak estimate (constant properties, a half-space, no losses; evaporation off),
+//! the largest over the laser-on segments: for a moving beam King et al.'s own estimate, the
+//! one their conduction threshold rests on, `T_m N / pi` (the surface reaches boiling exactly
+//! where `N = pi T_b / T_m`), and for any beam the steady peak of a still Gaussian,
+//! `T0 + A P / (sqrt(2 pi) r k)`; the smaller of the two for a moving beam, the second for a
+//! dwell.
 
 use super::{Material, Plan, Profile, Segment};
 use serde::{Deserialize, Serialize};
 
 /// King et al. 2014: the keyhole threshold of the normalised enthalpy (316L, +-4).
 pub const KEYHOLE_NORMALISED_ENTHALPY: f64 = 30.0;
-
-/// `F / (2 pi)` of the fast-beam 1-D peak: `T_peak - T0 = FAST_BEAM_PEAK_FACTOR N T_m`.
-pub const FAST_BEAM_PEAK_FACTOR: f64 = 2.5596 / (2.0 * std::f64::consts::PI);
 
 /// The three regimes of King et al. 2014.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -190,9 +187,9 @@ pub fn track_regime(plan: &Plan) -> Option<RegimeEstimate> {
     })
 }
 
-/// The conduction-only peak estimate of the plan (see the module comment), K; None without a
+/// The surface peak estimate of the plan (see the module comment), K; None without a
 /// laser-on segment with power.
-pub fn conduction_peak_estimate_k(plan: &Plan) -> Option<f64> {
+pub fn surface_peak_estimate_k(plan: &Plan) -> Option<f64> {
     let m = plan.materials.get(plan.domain.material)?;
     let p = melting_properties(m);
     let r = plan.laser.radius_m;
@@ -207,12 +204,13 @@ pub fn conduction_peak_estimate_k(plan: &Plan) -> Option<f64> {
             let still =
                 absorbed / ((2.0 * std::f64::consts::PI).sqrt() * r * p.conductivity_w_per_m_k);
             let v = speed(s);
+            let still = t0 + still;
             let moving = if v > 0.0 {
-                FAST_BEAM_PEAK_FACTOR * normalised_enthalpy(absorbed, v, r, &p) * p.melting_k
+                p.melting_k * normalised_enthalpy(absorbed, v, r, &p) / std::f64::consts::PI
             } else {
                 f64::INFINITY
             };
-            t0 + still.min(moving)
+            still.min(moving)
         })
         .filter(|t| t.is_finite())
         .reduce(f64::max)
