@@ -117,10 +117,13 @@ fn physics_auto_rule() {
         vec![
             Operator::Convection,
             Operator::Radiation,
-            Operator::Mechanics
+            Operator::Mechanics,
+            Operator::Evaporation
         ]
     );
     assert!(plan.physics.left_out.iter().all(|l| !l.reason.is_empty()));
+    let evaporation = &plan.physics.left_out[3].reason;
+    assert!(evaporation.contains("no boiling point"), "{evaporation}");
 
     // Zero latent heat, no melt output: neither latent heat nor phase tracking.
     let plan = plan_of(&recipe(TRACK, "0 J/kg"), &[]);
@@ -385,4 +388,56 @@ fn hatching_compiles_end_to_end() {
         (plan.scan.laser_on_length_m - expected).abs() < 1e-9,
         "lines span the width"
     );
+}
+
+/// `physics = auto` runs evaporation exactly when the surface peak estimate reaches boiling:
+/// King et al. 2014's threshold `N = pi T_b / T_m` for a moving beam: the test alloy with a
+/// boiling point of 3000 K under 150 W at 0.5 m/s (N 20, transition) and 100 m/s (N 1.4,
+/// conduction).
+#[test]
+fn evaporation_auto_rule_follows_the_regime() {
+    let with_boiling = |speed: &str, extra: &str| {
+        let text = recipe(TRACK, "2.5e5 J/kg")
+            .replace(
+                "latent_heat = 2.5e5 J/kg",
+                &format!("latent_heat = 2.5e5 J/kg  boiling = 3000 K  latent_heat_vaporization = 6.3e6 J/kg  molar_mass = 58 g/mol{extra}"),
+            )
+            .replace("let speed = 0.5 m/s", &format!("let speed = {speed}"));
+        plan_of(&text, &[])
+    };
+    for (speed, on) in [("0.5 m/s", true), ("100 m/s", false)] {
+        let plan = with_boiling(speed, "");
+        let regime = hotm::plan::regime::track_regime(&plan).unwrap();
+        let estimate = hotm::plan::regime::surface_peak_estimate_k(&plan).unwrap();
+        eprintln!(
+            "{speed}: N {:.2} (conduction below {:.2}), estimate {estimate:.0} K",
+            regime.normalised_enthalpy, regime.conduction_below
+        );
+        assert_eq!(plan.physics.has(Operator::Evaporation), on, "{speed}");
+        assert_eq!(
+            regime.normalised_enthalpy >= regime.conduction_below,
+            on,
+            "auto follows the regime at {speed}"
+        );
+        assert_eq!(estimate >= 3000.0, on);
+        let reason = hotm::compile::evaporation::evaporation_reason(&plan);
+        let left = plan
+            .physics
+            .left_out
+            .iter()
+            .find(|l| l.operator == Operator::Evaporation);
+        match on {
+            true => {
+                assert!(reason.unwrap().contains("reaches the boiling point") && left.is_none())
+            }
+            false => assert!(reason.is_none() && left.unwrap().reason.contains("stays below")),
+        }
+    }
+    // A recipe's recondensed fraction reaches the plan (default 0.18 otherwise).
+    assert_eq!(
+        with_boiling("0.5 m/s", "").materials[0].recondensation,
+        0.18
+    );
+    let plan = with_boiling("0.5 m/s", "  recondensation = 0.3");
+    assert_eq!(plan.materials[0].recondensation, 0.3);
 }

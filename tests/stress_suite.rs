@@ -96,7 +96,9 @@ fn finished(recipe: &str, sets: &[&str], optional: &[&str]) -> Value {
         n(&s, "counts.rejected_steps"),
         n(&s, "counts.rejected_newton")
             + n(&s, "counts.rejected_temperature_change")
-            + n(&s, "counts.rejected_negative_temperature"),
+            + n(&s, "counts.rejected_negative_temperature")
+            // Present only when some step was rejected for it.
+            + s["counts"]["rejected_evaporation_change"].as_u64().unwrap_or(0),
         "{recipe}: rejections by cause"
     );
     eprintln!(
