@@ -466,7 +466,7 @@ fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), Str
         None => "keyhole risk: D/W > 0.5".to_string(),
     };
     let subtitle = format!(
-        "{} ({}); melt pool at the {:.0} K isotherm; no evaporation, recoil or melt flow modelled: keyhole-risk depths are conduction-model depths",
+        "{} ({}); melt pool at the {:.0} K isotherm; no recoil or melt flow modelled (evaporation as physics = auto decides): keyhole-risk depths are thermal-model depths",
         report.scene,
         report.recipe,
         report.isotherm_k.unwrap_or(0.0)

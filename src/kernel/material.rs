@@ -16,8 +16,8 @@
 //! Tables are piecewise linear and clamped, so `c` is a polynomial of degree <= 4 between
 //! breakpoints (table temperatures, `T_s`, `T_l`, `T_b`): `H` is integrated exactly there by
 //! 3-point Gauss-Legendre from precomputed knot values, so `H` and `dH/dT` are consistent to
-//! round-off. The latent heat of vaporisation is not modelled (the gas phase only switches the
-//! properties). Mass is Lagrangian: the density used for `m_p = rho v_p` is the solid density
+//! round-off. The latent heat of vaporisation is not in `H` (the gas phase only switches the
+//! properties): evaporation takes it away as a surface loss (`flux::evaporation`). Mass is Lagrangian: the density used for `m_p = rho v_p` is the solid density
 //! at the initial temperature. Valid for `T >= 0` K (continued linearly below, for iterates
 //! only); temperatures are in K.
 
