@@ -390,12 +390,62 @@ fn hatching_compiles_end_to_end() {
     );
 }
 
-/// `physics = auto` runs evaporation exactly when the surface peak estimate reaches boiling:
-/// King et al. 2014's threshold `N = pi T_b / T_m` for a moving beam: the test alloy with a
-/// boiling point of 3000 K under 150 W at 0.5 m/s (N 20, transition) and 100 m/s (N 1.4,
-/// conduction).
+/// `physics = auto` runs evaporation when the scene can reach boiling: the surface peak
+/// estimate at or above 0.65 T_b (`compile::evaporation::EVAPORATION_ONSET_FRACTION`, from
+/// measured runs that peak 1.2-1.4 times the estimate). AM-Bench cases A, B and C, conduction
+/// tracks by King et al. 2014 whose conduction-only runs peak at 3685, 3471 and 3048 K
+/// (IN625 boils at 3186 K), run it; the Eagar-Tsai recipe (no boiling point) and a cold
+/// scene (case A at 40 W) do not. The regime is reported apart from the rule.
 #[test]
-fn evaporation_auto_rule_follows_the_regime() {
+fn evaporation_auto_rule_turns_on_where_boiling_is_reachable() {
+    let compiled = |path: &str, overrides: &[Override]| {
+        hotm::compile_file(&hotm::FsWorld, path, overrides, None)
+            .unwrap()
+            .plan
+            .unwrap()
+    };
+    let reason_of = |plan: &Plan| hotm::compile::evaporation::evaporation_reason(plan);
+    let left_of = |plan: &Plan| {
+        plan.physics
+            .left_out
+            .iter()
+            .find(|l| l.operator == Operator::Evaporation)
+            .map(|l| l.reason.clone())
+    };
+    for case in ["a", "b", "c"] {
+        let plan = compiled(&format!("recipes/amb2018-02/case-{case}.amr"), &[]);
+        let regime = hotm::plan::regime::track_regime(&plan).unwrap();
+        let estimate = hotm::plan::regime::surface_peak_estimate_k(&plan).unwrap();
+        eprintln!(
+            "case {case}: estimate {estimate:.0} K, N {:.2}",
+            regime.normalised_enthalpy
+        );
+        assert!(plan.physics.has(Operator::Evaporation), "case {case}");
+        assert!(estimate < 3186.0 && estimate >= 0.65 * 3186.0, "{estimate}");
+        assert!(
+            regime.normalised_enthalpy < regime.conduction_below,
+            "case {case} stays a conduction track"
+        );
+        let reason = reason_of(&plan).unwrap();
+        assert!(
+            reason.contains("can reach boiling") && reason.contains("2071 K"),
+            "{reason}"
+        );
+        assert!(left_of(&plan).is_none());
+    }
+    let et = compiled("recipes/verify/eagar-tsai.amr", &[]);
+    assert!(!et.physics.has(Operator::Evaporation));
+    assert!(left_of(&et).unwrap().contains("no boiling point"));
+    let cold = compiled(
+        "recipes/amb2018-02/case-a.amr",
+        &[Override::parse("power=40 W").unwrap()],
+    );
+    let estimate = hotm::plan::regime::surface_peak_estimate_k(&cold).unwrap();
+    assert!(estimate < 0.65 * 3186.0, "{estimate}");
+    assert!(!cold.physics.has(Operator::Evaporation) && reason_of(&cold).is_none());
+    let left = left_of(&cold).unwrap();
+    assert!(left.contains("stays clear of boiling"), "{left}");
+
     let with_boiling = |speed: &str, extra: &str| {
         let text = recipe(TRACK, "2.5e5 J/kg")
             .replace(
@@ -405,34 +455,6 @@ fn evaporation_auto_rule_follows_the_regime() {
             .replace("let speed = 0.5 m/s", &format!("let speed = {speed}"));
         plan_of(&text, &[])
     };
-    for (speed, on) in [("0.5 m/s", true), ("100 m/s", false)] {
-        let plan = with_boiling(speed, "");
-        let regime = hotm::plan::regime::track_regime(&plan).unwrap();
-        let estimate = hotm::plan::regime::surface_peak_estimate_k(&plan).unwrap();
-        eprintln!(
-            "{speed}: N {:.2} (conduction below {:.2}), estimate {estimate:.0} K",
-            regime.normalised_enthalpy, regime.conduction_below
-        );
-        assert_eq!(plan.physics.has(Operator::Evaporation), on, "{speed}");
-        assert_eq!(
-            regime.normalised_enthalpy >= regime.conduction_below,
-            on,
-            "auto follows the regime at {speed}"
-        );
-        assert_eq!(estimate >= 3000.0, on);
-        let reason = hotm::compile::evaporation::evaporation_reason(&plan);
-        let left = plan
-            .physics
-            .left_out
-            .iter()
-            .find(|l| l.operator == Operator::Evaporation);
-        match on {
-            true => {
-                assert!(reason.unwrap().contains("reaches the boiling point") && left.is_none())
-            }
-            false => assert!(reason.is_none() && left.unwrap().reason.contains("stays below")),
-        }
-    }
     // A recipe's recondensed fraction reaches the plan (default 0.18 otherwise).
     assert_eq!(
         with_boiling("0.5 m/s", "").materials[0].recondensation,

@@ -2,13 +2,14 @@
 //!
 //! Evaporation (`kernel::flux::evaporation`) is on when the recipe says `physics { evaporation
 //! = on }`, or, under `auto`, when the scene can reach boiling: the surface peak estimate of
-//! `plan::regime` reaches the domain material's boiling point. For a moving beam that is
-//! King et al. 2014's conduction threshold `N = pi T_b / T_m`, so `auto` runs evaporation in
-//! the transition and keyhole regimes and leaves a conduction-mode track to conduction; a
-//! still beam (a dwell) counts by the steady peak of a still Gaussian. Evaporation needs the
-//! material's boiling point, latent heat of vaporisation and molar mass: forced on without them
-//! is an error; under `auto` a scene that would need it without them runs without it, with a
-//! warning saying what is missing.
+//! `plan::regime` reaches `EVAPORATION_ONSET_FRACTION` of the domain material's boiling point.
+//! The estimate (King et al. 2014's `T_m N / pi` for a moving beam, the steady peak of a still
+//! Gaussian for a dwell) takes the properties at the melting point and ignores the latent heat,
+//! so it underestimates a run's peak; the onset fraction allows for that, calibrated on
+//! measured runs (see the constant). The regime (`plan::regime`) is reported on its own and
+//! does not decide evaporation. Evaporation needs the material's boiling point, latent heat of
+//! vaporisation and molar mass: forced on without them is an error; under `auto` a scene that
+//! would need it without them runs without it, with a warning saying what is missing.
 
 use crate::diagnostic::{Code, Diagnostic, Span};
 use crate::lang::recipe;
@@ -17,10 +18,14 @@ use crate::plan::regime::surface_peak_estimate_k;
 use crate::plan::{LeftOut, Operator, Plan};
 
 /// The fraction of the boiling point the surface peak estimate must reach for `auto` to turn
-/// evaporation on: 1, King et al. 2014's threshold. A conduction-mode track may still peak
-/// somewhat above boiling in a run (the estimate neglects the rise of the properties and the
-/// latent heat); the summary then warns that evaporation was left out.
-pub const EVAPORATION_ONSET_FRACTION: f64 = 1.0;
+/// evaporation on. Measured conduction-only runs peak above the estimate: AM-Bench 2018 cases
+/// A, B, C (`recipes/amb2018-02`) 3685, 3471, 3048 K against estimates of 2970, 2729, 2229 K
+/// (estimate / peak 0.81, 0.79, 0.73), `recipes/stress/thin-wall.amr` 2763 K against 1954 K
+/// (0.71). With 0.65, a scene is on when its peak can come within about 10 % of boiling
+/// (0.65 / 0.71 = 0.92 T_b) with the lowest measured ratio; the ratio's spread, 0.71-0.81,
+/// is the margin's reason. Below the onset the summary still warns if a run peaks above
+/// boiling without evaporation.
+pub const EVAPORATION_ONSET_FRACTION: f64 = 0.65;
 
 /// What evaporation data the material lacks, as recipe keys.
 fn missing_data(m: &recipe::Material) -> Vec<&'static str> {
@@ -43,6 +48,16 @@ fn estimate_and_onset(plan: &Plan) -> Option<(f64, f64)> {
     let boiling = plan.materials.get(plan.domain.material)?.boiling_k?;
     let estimate = surface_peak_estimate_k(plan)?;
     Some((estimate, EVAPORATION_ONSET_FRACTION * boiling))
+}
+
+/// The onset in words: "0.65 of the boiling point 3186 K".
+fn onset_words(plan: &Plan) -> String {
+    let boiling = plan
+        .materials
+        .get(plan.domain.material)
+        .and_then(|m| m.boiling_k)
+        .unwrap_or(f64::NAN);
+    format!("{EVAPORATION_ONSET_FRACTION} of the boiling point {boiling:.0} K")
 }
 
 /// Decide evaporation for a compiled `plan` from the recipe's `switch` and its domain
@@ -88,7 +103,8 @@ pub(super) fn decide(
                 .left_out
                 .push(left_out("no laser-on segment heats the body".into())),
             Some((t, onset)) if t < onset => plan.physics.left_out.push(left_out(format!(
-                "the surface peak estimate, {t:.0} K, stays below the boiling point, {onset:.0} K (conduction regime; `physics {{ evaporation = on }}` turns it on)"
+                "the surface peak estimate, {t:.0} K, stays below {}, {onset:.0} K, so the scene stays clear of boiling (`physics {{ evaporation = on }}` turns it on)",
+                onset_words(plan)
             ))),
             Some((t, _)) if !missing.is_empty() => {
                 out.push(
@@ -122,9 +138,10 @@ pub fn evaporation_reason(plan: &Plan) -> Option<String> {
         return None;
     }
     Some(match estimate_and_onset(plan) {
-        Some((t, onset)) if t >= onset => {
-            format!("the surface peak estimate, {t:.0} K, reaches the boiling point, {onset:.0} K")
-        }
+        Some((t, onset)) if t >= onset => format!(
+            "the surface peak estimate, {t:.0} K, reaches {}, {onset:.0} K, so the scene can reach boiling (runs peak 1.2-1.4 times the estimate)",
+            onset_words(plan)
+        ),
         _ => "turned on in the recipe (`physics { evaporation = on }`)".into(),
     })
 }

@@ -152,20 +152,21 @@ impl Evaporation {
 mod tests {
     use super::*;
 
-    /// The IN625 proxy data of the research notes (Ni boiling point and latent heat, Ni molar
-    /// mass), whose tables give the reference values below.
-    fn in625_notes() -> Evaporation {
+    /// IN625 proxy data (nickel's boiling point, latent heat of vaporisation and molar mass, as
+    /// in `docs/materials.md`); the reference values below follow from the equations at the
+    /// top of this file (Clausius-Clapeyron, Hertz-Knudsen-Langmuir), worked by hand.
+    fn in625_proxy() -> Evaporation {
         Evaporation::new(3186.0, 6.31e6, 0.0587, 0.18)
     }
 
     #[test]
     fn saturation_pressure_is_one_atmosphere_at_boiling() {
-        let e = in625_notes();
+        let e = in625_proxy();
         let p = e.saturation_pressure_pa(3186.0);
         assert!((p - 101_325.0).abs() < 1e-9 * 101_325.0, "{p}");
-        // theta = L_v M / R = 44,549 K for these data (research notes section 0).
+        // theta = L_v M / R = 44,549 K for these data (L_v M / R, the Clausius-Clapeyron exponent).
         assert!((e.theta_k() - 44_549.0).abs() < 1.0, "{}", e.theta_k());
-        // p_sat(1.1 T_b) = 3.57 atm, p_sat(1.2 T_b) = 10.3 atm (research notes section 1).
+        // p_sat(1.1 T_b) = 3.57 atm, p_sat(1.2 T_b) = 10.3 atm (Clausius-Clapeyron about 1 atm at T_b).
         let atm = |t: f64| e.saturation_pressure_pa(t) / 101_325.0;
         assert!(
             (atm(1.1 * 3186.0) - 3.57).abs() < 0.01,
@@ -181,14 +182,14 @@ mod tests {
 
     #[test]
     fn mass_and_energy_flux_match_hand_values() {
-        let e = in625_notes();
+        let e = in625_proxy();
         // m_dot(T_b) = 0.82 p0 sqrt(M / (2 pi R T_b)), computed by hand here.
         let expected = 0.82
             * 101_325.0
             * (0.0587 / (2.0 * std::f64::consts::PI * GAS_CONSTANT_J_PER_MOL_K * 3186.0)).sqrt();
         let (m, _) = e.mass_flux(3186.0);
         assert!((m - expected).abs() < 1e-12 * expected);
-        // The notes' table: 49.34 kg/(m^2 s), 3.11e8 W/m^2 at T_b; 463.2 and 2.92e9 at 1.2 T_b.
+        // By hand from the same law: 49.34 kg/(m^2 s), 3.11e8 W/m^2 at T_b; 463.2 and 2.92e9 at 1.2 T_b.
         assert!((m - 49.34).abs() < 0.01, "{m}");
         let (q, _) = e.outward_flux(3186.0);
         assert!((q / 3.11e8 - 1.0).abs() < 0.005, "{q}");
@@ -200,7 +201,7 @@ mod tests {
 
     #[test]
     fn tangent_matches_finite_differences() {
-        let e = in625_notes();
+        let e = in625_proxy();
         for t in [
             800.0, 1623.0, 2500.0, 3186.0, 3500.0, 3823.0, 4779.0, 6372.0,
         ] {
@@ -227,7 +228,7 @@ mod tests {
 
     #[test]
     fn cold_and_invalid_temperatures_give_zero_not_nan() {
-        let e = in625_notes();
+        let e = in625_proxy();
         for t in [-10.0, 0.0, 1e-300, 1.0, 293.0] {
             let (q, dq) = e.outward_flux(t);
             assert!(
@@ -243,7 +244,7 @@ mod tests {
 
     #[test]
     fn flux_is_increasing_and_convex_in_the_physical_range() {
-        let e = in625_notes();
+        let e = in625_proxy();
         let mut last = (0.0, 0.0);
         for i in 1..200 {
             let t = 40.0 * i as f64;
