@@ -1,12 +1,17 @@
-//! Using hotm as a library: load, check and compile a recipe held in memory, read the plan,
-//! and build a plan in code without any recipe.
+//! Using hotm as a library: compile a recipe held in a string, run it on the kernel with an
+//! observer of our own, read the melt pool from the results, and write every output the
+//! recipe asks for into a folder (what `hotm run --out DIR` does, with its manifest).
 //!
-//! Run: `cargo run --example embed`
+//! Run: `cargo run --release --example embed [OUT_DIR]` (default: `hotm-embed` in the system's
+//! temporary folder); a few seconds. `tests/api.rs` runs [`embed`] and checks what it returns.
 
-use hotm::plan::*;
-use hotm::MemoryWorld;
+use hotm::{MemoryWorld, Observer, RunReport, RunSettings, StepView};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
-const RECIPE: &str = r#"
+/// A single short track on a small plate of a made-up steel, coarse enough to run in
+/// seconds; `power` is overridden below.
+pub const RECIPE: &str = r#"
 material steel {
   name = "A made-up steel"  source = "example values"
   solidus = 1700 K  liquidus = 1750 K  latent_heat = 2.7e5 J/kg
@@ -15,146 +20,100 @@ material steel {
 }
 let power = 200 W
 scene demo {
-  domain { shape = box(4 mm, 4 mm, 1 mm)  material = steel  temperature = 20 degC }
-  resolution { finest = 10 um  coarsest = 160 um  refine_within = 100 um }
+  domain { shape = box(1.4 mm, 0.8 mm, 0.4 mm)  material = steel  temperature = 20 degC }
+  resolution { finest = 20 um  coarsest = 160 um  refine_within = 80 um }
   laser { power = power  d4sigma = 100 um  absorptivity = 0.35 }
-  scan = track(from = (-1 mm, 0 mm), to = (1 mm, 0 mm), speed = 0.8 m/s)
-  until = scan_end + 0.2 ms
-  output { melt_pool() }
+  scan = track(from = (-0.4 mm, 0 mm), to = (0.4 mm, 0 mm), speed = 1 m/s)
+  until = scan_end + 0.1 ms
+  output {
+    melt_pool(isotherm = steel.solidus)
+    probe(name = "centre", at = (0 mm, 0 mm, 0 mm))
+    pictures()
+  }
 }
 "#;
 
-fn main() {
-    // 1. Load and check: sources come through a World (here: memory, no stdlib).
-    let world = MemoryWorld::new();
+/// An observer of our own: the accepted steps and the hottest node seen.
+#[derive(Default)]
+pub struct StepCounter {
+    pub steps: usize,
+    pub hottest_k: f64,
+}
+
+impl Observer for StepCounter {
+    fn on_step(&mut self, view: &StepView) {
+        self.steps += 1;
+        let hottest = view.temperature_k.iter().copied().fold(0.0, f64::max);
+        self.hottest_k = self.hottest_k.max(hottest);
+    }
+}
+
+/// Compile [`RECIPE`] at 120 W, run it and write its outputs into `out`: the run's report and
+/// what the observer counted, or the diagnostics and errors as text.
+pub fn embed(out: &Path) -> Result<(RunReport, StepCounter), String> {
+    // Load and check: sources come through a World (here: memory; `FsWorld` reads files and
+    // the embedded standard library).
     let overrides = [hotm::Override {
         name: "power".into(),
-        value: "250 W".into(),
+        value: "120 W".into(),
     }];
-    let loaded = hotm::load_text(&world, "demo.amr", RECIPE, &overrides);
-    if hotm::diagnostic::has_errors(&loaded.diagnostics) {
-        eprintln!(
-            "{}",
-            hotm::render(&loaded.diagnostics, &loaded.sources, false)
-        );
-        std::process::exit(1);
-    }
-
-    // 2. Compile the (only) scene to a plan in SI units.
+    let loaded = hotm::load_text(&MemoryWorld::new(), "demo.amr", RECIPE, &overrides);
+    // Compile the (only) scene to a plan in SI units; it has passed `hotm::validate`.
     let (plan, diagnostics) = hotm::compile(&loaded, None);
     let Some(plan) = plan else {
-        eprintln!("{}", hotm::render(&diagnostics, &loaded.sources, false));
-        std::process::exit(1);
+        let mut all = loaded.diagnostics.clone();
+        all.extend(diagnostics);
+        return Err(hotm::render(&all, &loaded.sources, false));
     };
-    println!(
-        "compiled `{}`: {} W, radius {} m, scan ends at {:.3e} s, run until {:.3e} s",
-        plan.scene, plan.laser.power_w, plan.laser.radius_m, plan.scan.end_s, plan.time.end_s
-    );
-    println!("physics on: {:?}", plan.physics.on);
-    println!(
-        "estimate: {} nodes, {} bytes",
-        plan.estimate.nodes, plan.estimate.memory_bytes
-    );
+    // Run with the default settings (every core, no memory limit) and write the outputs.
+    let mut counter = StepCounter::default();
+    let report = hotm::run_to_folder(&plan, &RunSettings::default(), &mut counter, out)
+        .map_err(|e| e.to_string())?;
+    Ok((report, counter))
+}
 
-    // 3. A plan built in code: the same seam, no language involved.
-    let material = plan.materials[0].clone();
-    let domain = Domain {
-        shape: Shape::Box {
-            min_m: [-1e-3, -1e-3, -5e-4],
-            max_m: [1e-3, 1e-3, 0.0],
-        },
-        material: 0,
-        initial_temperature_k: 300.0,
-        symmetric_about_y0: false,
+fn main() -> ExitCode {
+    let out = std::env::args_os()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| std::env::temp_dir().join("hotm-embed"));
+    let (report, counter) = match embed(&out) {
+        Ok(done) => done,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::FAILURE;
+        }
     };
-    let path = hotm::scan::ScanSpec::Path(hotm::scan::Path {
-        start_m: [-5e-4, 0.0, 0.0],
-        moves: vec![hotm::scan::Move::Line {
-            to_m: [5e-4, 0.0, 0.0],
-            speed_m_per_s: 1.0,
-            power_w: 150.0,
-        }],
-    });
-    let segments = hotm::scan::segments(&path, 0.0).unwrap_or_default();
-    let end_s = segments.last().map_or(0.0, |s| s.end_s);
-    let resolution = Resolution {
-        finest_m: 1e-5,
-        coarsest_m: 8e-5,
-        refine_within_m: 5e-5,
-        lme_gamma: None,
-        points_per_cell_edge: None,
-    };
-    let face = || Face {
-        thermal: ThermalFace::adiabatic(300.0),
-        mechanical: MechanicalFace::Free,
-    };
-    let boundaries = Boundaries {
-        x_min: face(),
-        x_max: face(),
-        y_min: face(),
-        y_max: face(),
-        z_min: face(),
-        z_max: face(),
-    };
-    let outputs = Outputs::default();
-    let materials = vec![material];
-    let physics = hotm::compile::physics::decide(
-        &hotm::plan::physics::Choice::default(),
-        &hotm::compile::physics::SceneFacts {
-            boundaries: &boundaries,
-            materials: &materials,
-            outputs: &outputs,
-            mechanical_condition_asked: false,
-        },
+    let simulation = &report.simulation;
+    let counts = &simulation.results.counts;
+    println!(
+        "ran `{}`: {} nodes, {} material points, {} steps (our observer saw {}, hottest node {:.0} K)",
+        report.summary.scene,
+        counts.nodes,
+        counts.material_points,
+        counts.steps,
+        counter.steps,
+        counter.hottest_k
     );
-    let estimate = hotm::compile::estimate(&domain, &resolution, &segments);
-    let built = Plan {
-        version: PLAN_VERSION,
-        scene: "built in code".into(),
-        domain,
-        materials,
-        laser: Laser {
-            power_w: 150.0,
-            radius_m: 5e-5,
-            absorptivity: 0.4,
-            profile: Profile::Gaussian,
-        },
-        scan: Scan {
-            laser_on_length_m: 1e-3,
-            region_outlines_m: Vec::new(),
-            segments,
-            end_s,
-        },
-        boundaries,
-        resolution,
-        physics,
-        time: TimeControl {
-            end_s: end_s + 1e-4,
-            max_travel_per_step_radii: hotm::compile::DEFAULT_MAX_TRAVEL_RADII,
-            fixed_step_s: None,
-            max_step_s: None,
-            min_step_s: hotm::compile::DEFAULT_MIN_STEP_S,
-            max_temperature_change_k: hotm::compile::DEFAULT_MAX_TEMPERATURE_CHANGE_K,
-        },
-        outputs,
-        reference: None,
-        estimate,
-    };
-    // A plan made in code passes the same checks as a compiled one before the kernel sees it.
-    let problems = hotm::plan::validate(&built);
-    if hotm::diagnostic::has_errors(&problems) {
-        eprintln!(
-            "{}",
-            hotm::render(&problems, &hotm::Sources::default(), false)
+    if let Some(pool) = &simulation.melt_pool {
+        println!(
+            "melt pool at {:.0} K: length {:.1} um, width {:.1} um, depth {:.1} um",
+            pool.isotherm_k,
+            pool.length_m * 1e6,
+            pool.width_m * 1e6,
+            pool.depth_m * 1e6
         );
-        return;
     }
-    match serde_json::to_string(&built) {
-        Ok(json) => println!(
-            "plan built in code: {} bytes of JSON, {} nodes estimated",
-            json.len(),
-            built.estimate.nodes
-        ),
-        Err(e) => eprintln!("cannot serialise: {e}"),
+    println!(
+        "peak temperature {:.0} K, energy balance error {:.1e}",
+        simulation.peak_temperature_k, simulation.results.balance_error
+    );
+    if let Some(manifest) = &report.manifest {
+        println!(
+            "wrote into {}: {}",
+            out.display(),
+            manifest.files.join(", ")
+        );
     }
+    ExitCode::SUCCESS
 }

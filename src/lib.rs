@@ -1,13 +1,59 @@
 //! hotm: a hot optimal transportation meshfree (HOTM) simulator for laser additive
 //! manufacturing of metals.
 //!
+//! # Embedding hotm
+//!
+//! The names re-exported here are the library's surface; start with them. A recipe (`.amr`)
+//! is loaded and checked ([`load`], [`load_text`], [`check`]), compiled to a [`Plan`]
+//! ([`compile`], [`compile_file`]; a plan read from JSON is checked with [`validate`]), then
+//! run: [`run`] returns the results, [`run_to_folder`] also writes every output the plan asks
+//! for (field snapshots, probes, solidification, surface height, pictures, `summary.json`,
+//! `plan.json` and the folder's `manifest.json`), exactly what `hotm run --out DIR` writes.
+//! [`RunSettings`] says how to run (the kernel's [`RunOptions`]: threads, profile; a memory
+//! limit); an [`Observer`] of your own (progress, say) sees the run's state ([`StepView`]) at
+//! the start and after every accepted step. A [`RunReport`] holds the [`Simulation`] (the
+//! kernel's [`RunResults`] with the [`MeltPool`], cooling rate and peak temperatures), the
+//! [`Summary`] and the [`Manifest`] of what was written; a [`RunError`] says where a run
+//! stopped. The writers are also usable alone: [`OutputFolder`] (a folder checked first, with
+//! its manifest), [`RunWriters`] (an observer writing fields, probes and solidification).
+//!
+//! ```no_run
+//! let recipe = r#"
+//! use materials/in625
+//! scene demo {
+//!   domain { shape = box(1 mm, 0.5 mm, 0.25 mm)  material = in625  temperature = 293 K }
+//!   resolution { finest = 20 um  coarsest = 160 um  refine_within = 100 um }
+//!   laser { power = 150 W  radius = 60 um  absorptivity = 0.35 }
+//!   scan = track(from = (-0.25 mm, 0 mm), to = (0.25 mm, 0 mm), speed = 0.8 m/s)
+//!   until = scan_end
+//!   output { melt_pool(isotherm = in625.solidus) }
+//! }
+//! "#;
+//! let loaded = hotm::load_text(&hotm::FsWorld, "demo.amr", recipe, &[]);
+//! let (plan, diagnostics) = hotm::compile(&loaded, None);
+//! let Some(plan) = plan else {
+//!     panic!("{}", hotm::render(&diagnostics, &loaded.sources, false));
+//! };
+//! let settings = hotm::RunSettings::default();
+//! let out = std::env::temp_dir().join("hotm-demo");
+//! let report = hotm::run_to_folder(&plan, &settings, &mut hotm::NoObserver, &out).unwrap();
+//! if let Some(pool) = &report.simulation.melt_pool {
+//!     println!("melt pool length {:.1} um", pool.length_m * 1e6);
+//! }
+//! println!("wrote {:?}", report.manifest.map(|m| m.files));
+//! ```
+//!
+//! # The modules
+//!
 //! The pipeline, one stage a module: `lang` parses, lowers and checks a `.amr` recipe;
 //! `compile` compiles it to a [`plan::Plan`] in SI units (the seam), which `plan::validate`
 //! checks; `scan` turns scan strategies into time-ordered segments; `kernel` runs the HOTM
 //! method on a plan (and keeps the energy ledger); `measure` observes a run for melt pool
 //! dimensions, cooling rates and peak temperatures (`measure::simulate` runs a plan with
-//! them); `output` writes files. `diagnostic` is what every stage that refuses an input
-//! returns. Only the command-line program (`src/main.rs`) prints.
+//! them); `output` writes files (`output::run`: a run with all its outputs). `diagnostic` is
+//! what every stage that refuses an input returns. Only the command-line program
+//! (`src/main.rs`) prints. The modules stay public for the tests and tools of this
+//! repository; an embedder needs only the names above.
 
 pub mod compile;
 pub mod diagnostic;
@@ -20,9 +66,15 @@ pub mod scan;
 pub mod study;
 
 pub use diagnostic::{Code, Diagnostic, Severity, Sources};
+pub use kernel::run::{KernelError, NoObserver, Observer, RunOptions, RunResults, StepView};
 pub use lang::lower::{LoadError, Loaded, Override};
 pub use lang::world::{FsWorld, MemoryWorld, World};
-pub use plan::Plan;
+pub use measure::melt_pool::MeltPool;
+pub use measure::Simulation;
+pub use output::folder::{FolderError, Manifest, OutputFolder};
+pub use output::run::{run, run_to_folder, RunError, RunReport, RunSettings, RunWriters};
+pub use output::summary::Summary;
+pub use plan::{validate, Plan};
 
 use std::path::Path;
 

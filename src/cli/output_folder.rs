@@ -1,285 +1,60 @@
-//! A command's output folder (`--out DIR`, `--emit-plans DIR`), prepared before any work:
-//! created and written to once (a file in its place or a folder that cannot be written is
-//! refused at once), cleared of the atomic writer's temporary files that an interrupted run
-//! left and of the files the previous run's `manifest.json` lists. At the end, also when the
-//! command fails, `manifest.json` lists what this run wrote: every file new or rewritten since
-//! the folder was prepared. Files the manifest does not list (the user's own) are never
-//! touched. A folder dropped without [`OutputFolder::finish`] (the command failed) writes its
-//! manifest with `complete: false`.
+//! A command's output folder (`--out DIR`, `--emit-plans DIR`) for the commands that write
+//! their own files (`hotm study`, `hotm sweep`): the library's `output::folder::OutputFolder`
+//! with its errors as reported problems. Dropped without [`OutputFolder::finish`] (the command
+//! failed), it writes the manifest with `complete: false` and reports a failure to write it.
 
 use super::report::{Outcome, Problem};
-use hotm::output::atomic::write_atomic;
+use hotm::output::folder::{self, FolderError};
 use hotm::Code;
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::time::SystemTime;
+use std::path::Path;
 
-/// The manifest's file name.
-pub const MANIFEST: &str = "manifest.json";
-
-/// What a run wrote into its folder.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Manifest {
-    /// `hotm VERSION COMMAND`.
-    pub written_by: String,
-    /// False when the command failed: the files are what it wrote before.
-    pub complete: bool,
-    /// File names in the folder, sorted.
-    pub files: Vec<String>,
-}
-
-/// A prepared output folder.
+/// A prepared output folder (`output::folder`) whose errors are reported.
 pub struct OutputFolder {
-    path: PathBuf,
-    command: &'static str,
-    /// Each file there once prepared: what tells a rewritten file from an untouched one.
-    before: BTreeMap<String, Stamp>,
-    /// The manifest is written (by `finish`).
-    finished: bool,
-}
-
-/// Size, modification time and (on Unix) inode: an atomic rewrite changes the inode.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Stamp {
-    len: u64,
-    modified: Option<SystemTime>,
-    inode: u64,
+    folder: Option<folder::OutputFolder>,
 }
 
 impl OutputFolder {
-    /// Prepare `path` for `command`'s outputs (see the module doc); the problem when it is not
-    /// a folder that can be written.
+    /// Prepare `path` for `command`'s outputs (`output::folder::OutputFolder::prepare`); the
+    /// problem when it is not a folder that can be written.
     pub fn prepare(path: &Path, command: &'static str) -> Result<OutputFolder, Problem> {
-        let refuse = |why: String| {
-            Problem::new(
-                Code::WriteFile,
-                format!("cannot write to {}: {why}", path.display()),
-            )
-            .help("give a folder that can be written (it is created when missing)")
-        };
-        if path.exists() && !path.is_dir() {
-            return Err(refuse("it is a file, not a folder".into()));
-        }
-        std::fs::create_dir_all(path).map_err(|e| refuse(e.to_string()))?;
-        let probe = path.join(".hotm-write-test");
-        write_atomic(&probe, b"").map_err(|e| refuse(e.to_string()))?;
-        std::fs::remove_file(&probe).map_err(|e| refuse(e.to_string()))?;
-        remove_stale_temporaries(path);
-        remove_previous_run(path);
+        let folder =
+            folder::OutputFolder::prepare(path, command).map_err(|e| folder_problem(&e))?;
         Ok(OutputFolder {
-            path: path.to_path_buf(),
-            command,
-            before: stamps(path),
-            finished: false,
+            folder: Some(folder),
         })
     }
 
     /// The command wrote all its outputs: the manifest, complete.
     pub fn finish(mut self) -> Outcome {
-        self.finished = true;
-        self.write_manifest(true).map_err(Problem::report)
-    }
-
-    /// Write `manifest.json`: every file new or rewritten since `prepare` (`complete`: the
-    /// command wrote all its outputs).
-    fn write_manifest(&self, complete: bool) -> Result<(), Problem> {
-        let mut files: Vec<String> = stamps(&self.path)
-            .into_iter()
-            .filter(|(name, stamp)| name != MANIFEST && self.before.get(name) != Some(stamp))
-            .map(|(name, _)| name)
-            .collect();
-        files.sort();
-        let manifest = Manifest {
-            written_by: format!("hotm {} {}", env!("CARGO_PKG_VERSION"), self.command),
-            complete,
-            files,
-        };
-        let path = self.path.join(MANIFEST);
-        let text = serde_json::to_string_pretty(&manifest).unwrap_or_default();
-        write_atomic(&path, format!("{text}\n").as_bytes())
-            .map_err(|e| super::report::cannot_write(&path, e))
+        match self.folder.take() {
+            Some(folder) => folder
+                .finish()
+                .map(|_| ())
+                .map_err(|e| folder_problem(&e).report()),
+            None => Ok(()),
+        }
     }
 }
 
 impl Drop for OutputFolder {
     /// A command that stopped early: the manifest of what it wrote before.
     fn drop(&mut self) {
-        if !self.finished {
-            if let Err(problem) = self.write_manifest(false) {
-                eprint!("{}", problem.text());
+        if let Some(folder) = self.folder.take() {
+            if let Err(e) = folder.abandon() {
+                eprint!("{}", folder_problem(&e).text());
             }
         }
     }
 }
 
-/// A temporary file of `output::atomic::write_atomic` (`.NAME.PID.tmp`): its process id.
-fn temporary_pid(name: &str) -> Option<u32> {
-    let inner = name.strip_prefix('.')?.strip_suffix(".tmp")?;
-    let (_, pid) = inner.rsplit_once('.')?;
-    pid.parse().ok()
-}
-
-/// Remove the atomic writer's temporary files of processes that no longer run (all of them
-/// where the running processes cannot be listed).
-fn remove_stale_temporaries(path: &Path) {
-    let proc = Path::new("/proc");
-    let own = std::process::id();
-    for name in file_names(path) {
-        let Some(pid) = temporary_pid(&name) else {
-            continue;
-        };
-        let running = pid == own || (proc.is_dir() && proc.join(pid.to_string()).exists());
-        if !running {
-            let _ = std::fs::remove_file(path.join(&name));
+/// The problem (`io::write`) of a folder that cannot be used or whose manifest cannot be
+/// written.
+pub fn folder_problem(error: &FolderError) -> Problem {
+    let problem = Problem::new(Code::WriteFile, error.to_string());
+    match error {
+        FolderError::NotWritable { .. } => {
+            problem.help("give a folder that can be written (it is created when missing)")
         }
-    }
-}
-
-/// Remove the files the previous run's manifest lists, then the manifest. Only plain file
-/// names inside the folder are removed.
-fn remove_previous_run(path: &Path) {
-    let manifest_path = path.join(MANIFEST);
-    let Ok(text) = std::fs::read_to_string(&manifest_path) else {
-        return;
-    };
-    let Ok(manifest) = serde_json::from_str::<Manifest>(&text) else {
-        return;
-    };
-    for name in &manifest.files {
-        let plain = !name.is_empty()
-            && name != "."
-            && name != ".."
-            && !name.contains(['/', '\\'])
-            && Path::new(name).file_name() == Some(std::ffi::OsStr::new(name));
-        let file = path.join(name);
-        let is_file = std::fs::symlink_metadata(&file).is_ok_and(|m| m.is_file());
-        if plain && is_file {
-            let _ = std::fs::remove_file(file);
-        }
-    }
-    let _ = std::fs::remove_file(manifest_path);
-}
-
-/// Names of the regular files in `path` (not its folders), unsorted.
-fn file_names(path: &Path) -> Vec<String> {
-    let Ok(entries) = std::fs::read_dir(path) else {
-        return Vec::new();
-    };
-    entries
-        .filter_map(Result::ok)
-        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
-        .filter_map(|e| e.file_name().into_string().ok())
-        .collect()
-}
-
-/// The stamp of every regular file in `path`, leaving out the atomic writer's temporaries.
-fn stamps(path: &Path) -> BTreeMap<String, Stamp> {
-    file_names(path)
-        .into_iter()
-        .filter(|name| temporary_pid(name).is_none())
-        .filter_map(|name| {
-            let meta = std::fs::metadata(path.join(&name)).ok()?;
-            Some((name, stamp(&meta)))
-        })
-        .collect()
-}
-
-fn stamp(meta: &std::fs::Metadata) -> Stamp {
-    #[cfg(unix)]
-    let inode = std::os::unix::fs::MetadataExt::ino(meta);
-    #[cfg(not(unix))]
-    let inode = 0;
-    Stamp {
-        len: meta.len(),
-        modified: meta.modified().ok(),
-        inode,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("hotm-outdir-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        dir
-    }
-
-    #[test]
-    fn temporaries_are_named_by_the_atomic_writer() {
-        assert_eq!(temporary_pid(".summary.json.1234.tmp"), Some(1234));
-        assert_eq!(temporary_pid(".fields_00001.vtu.77.tmp"), Some(77));
-        assert_eq!(temporary_pid("summary.json"), None);
-        assert_eq!(temporary_pid(".notes.tmp"), None);
-        assert_eq!(temporary_pid("a.1.tmp"), None);
-    }
-
-    /// A second run removes what the first listed and keeps the user's files; the manifest
-    /// lists new and rewritten files; stale temporaries go, a manifest cannot reach outside.
-    #[test]
-    fn a_second_run_replaces_the_first_and_keeps_other_files() {
-        let dir = scratch("second");
-        std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("notes.txt"), "mine").unwrap();
-        std::fs::write(dir.join("summary.json"), "old").unwrap();
-        std::fs::write(dir.join(".fields_00003.vtu.999999999.tmp"), "half").unwrap();
-        let first = OutputFolder::prepare(&dir, "run").unwrap();
-        assert!(!dir.join(".fields_00003.vtu.999999999.tmp").exists());
-        write_atomic(&dir.join("summary.json"), b"first").unwrap();
-        write_atomic(&dir.join("fields_00007.vtu"), b"first").unwrap();
-        first.finish().unwrap();
-        let text = std::fs::read_to_string(dir.join(MANIFEST)).unwrap();
-        let manifest: Manifest = serde_json::from_str(&text).unwrap();
-        assert_eq!(manifest.files, ["fields_00007.vtu", "summary.json"]);
-        assert!(manifest.complete);
-
-        let second = OutputFolder::prepare(&dir, "run").unwrap();
-        assert!(!dir.join("fields_00007.vtu").exists());
-        assert!(!dir.join("summary.json").exists());
-        assert!(!dir.join(MANIFEST).exists());
-        assert_eq!(
-            std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
-            "mine"
-        );
-        write_atomic(&dir.join("summary.json"), b"second").unwrap();
-        drop(second);
-        let text = std::fs::read_to_string(dir.join(MANIFEST)).unwrap();
-        let manifest: Manifest = serde_json::from_str(&text).unwrap();
-        assert_eq!(manifest.files, ["summary.json"]);
-        assert!(!manifest.complete);
-
-        let outside = scratch("outside");
-        std::fs::create_dir_all(&outside).unwrap();
-        std::fs::write(outside.join("keep.txt"), "x").unwrap();
-        let hostile = Manifest {
-            written_by: "hotm".into(),
-            complete: true,
-            files: vec![
-                format!(
-                    "../{}/keep.txt",
-                    outside.file_name().unwrap().to_string_lossy()
-                ),
-                "..".into(),
-                "notes.txt".into(),
-            ],
-        };
-        std::fs::write(dir.join(MANIFEST), serde_json::to_string(&hostile).unwrap()).unwrap();
-        OutputFolder::prepare(&dir, "run").unwrap();
-        assert!(outside.join("keep.txt").exists());
-        assert!(!dir.join("notes.txt").exists(), "a listed file inside goes");
-        std::fs::remove_dir_all(&dir).unwrap();
-        std::fs::remove_dir_all(&outside).unwrap();
-    }
-
-    #[test]
-    fn a_file_in_place_of_the_folder_is_refused() {
-        let dir = scratch("file");
-        std::fs::write(&dir, "not a folder").unwrap();
-        let problem = OutputFolder::prepare(&dir, "run").err().unwrap();
-        assert_eq!(problem.code, Code::WriteFile);
-        assert!(problem.message.contains("is a file"), "{}", problem.message);
-        std::fs::remove_file(&dir).unwrap();
+        FolderError::Manifest { .. } => problem,
     }
 }

@@ -1,23 +1,19 @@
-//! `hotm run`: compile a recipe (or read a plan JSON and validate it, `plan::validate`), refuse
-//! a scene that would not fit in memory before allocating it, run the kernel with a progress
-//! bar on stderr, then write the summary (and, with `--out`, the plan, field snapshots, probe
-//! histories, the solidification record, the surface height and the pictures) atomically.
+//! `hotm run`: compile a recipe (or read a plan JSON and validate it, `plan::validate`), run
+//! it through the library (`hotm::run`, or `hotm::run_to_folder` with `--out`: the memory
+//! refusal, the output folder, the kernel and every file, atomically, with the manifest) with
+//! a progress bar on stderr, then print the summary, the profile with `--profile`, or the
+//! error with its code.
 
 use super::args::{ProgressArgs, RecipeInput, ResourceLimits, ResultOutput};
 use super::load::load_plan;
-use super::output_folder::OutputFolder;
-use super::report::{self, cannot_write, kernel_error, Failed, Outcome, Problem};
-use super::run_observer::RunObserver;
-use super::run_pictures::{write_melt_pool_pictures, write_surface_height};
+use super::output_folder::folder_problem;
+use super::report::{self, kernel_error, Outcome, Problem};
+use super::run_progress::RunProgress;
 use clap::Args;
-use hotm::compile::memory::format_bytes;
-use hotm::kernel::build::{build, estimate_counts};
 use hotm::kernel::run::{DiscretizationChoice, RunOptions};
-use hotm::measure::simulate_on;
-use hotm::output::atomic::write_atomic;
 use hotm::output::summary::Summary;
-use hotm::plan::Plan;
-use hotm::Code;
+use hotm::{Code, RunError, RunSettings};
+use std::path::Path;
 use std::time::Instant;
 
 /// Arguments of `hotm run`.
@@ -45,154 +41,83 @@ pub struct RunArgs {
 
 /// Run one recipe or plan.
 pub fn run(args: &RunArgs, color: bool) -> Outcome {
-    let wall = Instant::now();
+    let started = Instant::now();
     let overrides = args.input.overrides.parse()?;
-    let limit = args.limits.memory.bytes()?;
+    let memory_limit_bytes = args.limits.memory.bytes()?;
     let plan = load_plan(&args.input, &overrides, color)?;
     let out = args.output.out.as_deref();
-    // The compiler's analytic estimate first: it needs no octree, so even `finest = 5 nm` on a
-    // plate is refused at once with the estimate and the limit.
-    let e = &plan.estimate;
-    refuse_over_limit(&plan, e.memory_bytes, e.nodes, e.material_points, limit)?;
-    // The pool below is the run's one pool, sized by `--threads`: the kernel's own
-    // `RunOptions::threads` stays unset so it makes none.
-    let run_options = RunOptions {
-        profile: args.profile,
-        discretization: DiscretizationChoice::Lme,
-        ..RunOptions::default()
+    let settings = RunSettings {
+        options: RunOptions {
+            profile: args.profile,
+            discretization: DiscretizationChoice::Lme,
+            threads: args.limits.threads,
+            ..RunOptions::default()
+        },
+        memory_limit_bytes,
+        started: Some(started),
     };
-    let options = run_options.build_options(&plan);
-    // Then count the octree (cheap) so a typo such as `finest = 5 nm` is refused before any
-    // large allocation.
-    let counts = estimate_counts(&plan).map_err(|e| {
-        Problem::new(Code::Discretization, format!("cannot sample the body: {e}"))
-            .help("check the resolution (finest, coarsest, refine_within) against the domain size")
-            .report()
-    })?;
-    let estimate_bytes = hotm::kernel::estimated_run_bytes(&counts, &options);
-    let (nodes, points) = (counts.nodes as u64, counts.material_points as u64);
-    refuse_over_limit(&plan, estimate_bytes, nodes, points, limit)?;
-
-    // The output folder before the build: one that cannot be written is refused now, not
-    // after the run.
-    let folder = match out {
-        Some(out) => Some(OutputFolder::prepare(out, "run").map_err(Problem::report)?),
-        None => None,
+    let mut progress = RunProgress::new(plan.time.end_s, args.progress.interval());
+    let ran = match out {
+        Some(out) => hotm::run_to_folder(&plan, &settings, &mut progress, out),
+        None => hotm::run(&plan, &settings, &mut progress),
     };
-    let pool = args.limits.thread_pool()?;
-    let build_start = Instant::now();
-    let (disc, shapes) = pool.install(|| build(&plan, &options)).map_err(|e| {
-        Problem::new(
-            Code::Discretization,
-            format!("cannot build the shape functions: {e}"),
-        )
-        .help("check the resolution and the LME gamma; a point outside its nodes' hull needs a wider support (smaller gamma)")
-        .report()
-    })?;
-    let discretize_s = build_start.elapsed().as_secs_f64();
-
-    let mut observer = RunObserver::new(
-        &plan,
-        out,
-        &disc,
-        run_options.parallelism,
-        args.progress.interval(),
-    )
-    .map_err(|e| Problem::new(Code::WriteFile, format!("cannot prepare outputs: {e}")).report())?;
-    let simulation =
-        pool.install(|| simulate_on(&plan, &disc, &shapes, &run_options, &mut observer));
-    observer.progress.finish();
-    let mut simulation = simulation.map_err(|e| {
-        let mut problem = kernel_error(&e);
-        if let Some(out) = out {
-            problem = problem.note(format!(
-                "outputs written so far in {} stay valid",
-                out.display()
-            ));
-        }
-        problem.report()
-    })?;
-    simulation.results.timings.discretize_s = discretize_s;
-    if let Some(profile) = simulation.results.profile.as_mut() {
-        profile.correction = shapes.correction_report().cloned();
-    }
+    progress.finish();
+    let report = ran.map_err(|e| report_run_error(&e, out))?;
     if args.profile {
-        super::profile::print_profile(&simulation);
+        super::profile::print_profile(&report.simulation);
     }
-    observer.finish().map_err(|e| {
-        Problem::new(Code::WriteFile, format!("cannot write outputs: {e}")).report()
-    })?;
-    let summary = Summary::new(&plan, &simulation, wall.elapsed().as_secs_f64());
-    let bad = summary.non_finite_fields();
-    if !bad.is_empty() {
-        return Err(Problem::new(
-            Code::Numerical,
-            format!("the run produced non-finite values in {}", bad.join(", ")),
-        )
-        .help("this is a kernel bug or an unstable scene; rerun with smaller steps (`step { max_travel = 0.1 }`) and report it")
-        .report());
-    }
-    let summary_json = serde_json::to_string_pretty(&summary).map_err(|e| {
+    let summary_json = serde_json::to_string_pretty(&report.summary).map_err(|e| {
         Problem::new(Code::WriteFile, format!("cannot write the summary: {e}")).report()
     })?;
-    if let (true, Some(out)) = (plan.outputs.surface_height, out) {
-        write_surface_height(&plan, &simulation.results, &disc, &shapes, out).map_err(|e| {
-            Problem::new(
-                Code::WriteFile,
-                format!("cannot write the surface height: {e}"),
-            )
-            .report()
-        })?;
-    }
-    if let (true, Some(out)) = (plan.outputs.pictures, out) {
-        write_melt_pool_pictures(&plan, &simulation, &shapes, out).map_err(|e| {
-            Problem::new(
-                Code::WriteFile,
-                format!("cannot write the melt-pool pictures: {e}"),
-            )
-            .report()
-        })?;
-    }
-    if let Some(out) = out {
-        let plan_json = serde_json::to_string_pretty(&plan).unwrap_or_default();
-        for (name, text) in [("summary.json", &summary_json), ("plan.json", &plan_json)] {
-            let path = out.join(name);
-            write_atomic(&path, text.as_bytes()).map_err(|e| cannot_write(&path, e).report())?;
-        }
-    }
-    if let Some(folder) = folder {
-        folder.finish()?;
-    }
     if args.output.json {
         report::print_stdout(&format!("{summary_json}\n"))?;
     } else {
-        report::print_stdout(&human_summary(&summary))?;
+        report::print_stdout(&human_summary(&report.summary))?;
     }
     Ok(())
 }
 
-/// The `amr::memory_limit` refusal, with the estimate and the limit, when `bytes` exceeds the
-/// limit.
-fn refuse_over_limit(
-    plan: &Plan,
-    bytes: u64,
-    nodes: u64,
-    points: u64,
-    limit: Option<u64>,
-) -> Result<(), Failed> {
-    match limit {
-        Some(limit) if bytes > limit => Err(Problem::new(
-            Code::MemoryLimit,
-            format!(
-                "scene `{}` needs an estimated {} ({nodes} nodes, {points} material points), more than the limit of {}",
-                plan.scene,
-                format_bytes(bytes),
-                format_bytes(limit)
-            ),
-        )
-        .help("coarsen `finest`, narrow `refine_within`, or raise the limit with `--max-memory`")
-        .report()),
-        _ => Ok(()),
+/// Report a run's error with its code and help (`out`: the output folder, named in a
+/// kernel failure's note); the failure it ends the command with.
+fn report_run_error(error: &RunError, out: Option<&Path>) -> report::Failed {
+    if let RunError::Unfinished { error, manifest } = error {
+        let failed = report_run_error(error, out);
+        eprint!("{}", folder_problem(manifest).text());
+        return failed;
+    }
+    run_problem(error, out).report()
+}
+
+/// The problem of a run's error (not `Unfinished`, which reports two).
+fn run_problem(error: &RunError, out: Option<&Path>) -> Problem {
+    let message = error.to_string();
+    match error {
+        RunError::MemoryLimit { .. } => Problem::new(Code::MemoryLimit, message)
+            .help("coarsen `finest`, narrow `refine_within`, or raise the limit with `--max-memory`"),
+        RunError::Sampling(_) => Problem::new(Code::Discretization, message)
+            .help("check the resolution (finest, coarsest, refine_within) against the domain size"),
+        RunError::ShapeFunctions(_) => Problem::new(Code::Discretization, message)
+            .help("check the resolution and the LME gamma; a point outside its nodes' hull needs a wider support (smaller gamma)"),
+        RunError::Folder(e) | RunError::Unfinished { manifest: e, .. } => folder_problem(e),
+        RunError::ThreadPool(_) => Problem::new(Code::ThreadPool, message),
+        RunError::Kernel(e) => {
+            let problem = kernel_error(e);
+            match out {
+                Some(out) => problem.note(format!(
+                    "outputs written so far in {} stay valid",
+                    out.display()
+                )),
+                None => problem,
+            }
+        }
+        RunError::NonFinite(_) => Problem::new(Code::Numerical, message)
+            .help("this is a kernel bug or an unstable scene; rerun with smaller steps (`step { max_travel = 0.1 }`) and report it"),
+        RunError::PrepareOutputs(_)
+        | RunError::WriteOutputs(_)
+        | RunError::Summary(_)
+        | RunError::SurfaceHeight(_)
+        | RunError::Pictures(_)
+        | RunError::WriteFile { .. } => Problem::new(Code::WriteFile, message),
     }
 }
 

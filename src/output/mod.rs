@@ -1,11 +1,15 @@
 //! Files a run writes: VTU/PVD snapshots, CSV, PNG pictures (melt pool, scan, process maps,
-//! surface height), the JSON summary; all atomic. `observers` collects probe histories and
-//! the solidification record during a run, `field_snapshots` writes the field series.
+//! surface height), the JSON summary; all atomic. `run` is a run with all its outputs in one
+//! call (`run::run_to_folder`, what `hotm run --out` does) and `folder` the output folder it
+//! and the studies write into (checked first, a manifest of what was written). `observers`
+//! collects probe histories and the solidification record during a run, `field_snapshots`
+//! writes the field series.
 
 pub mod atomic;
 pub mod convergence_png;
 pub mod csv;
 pub mod field_snapshots;
+pub mod folder;
 pub mod isotherm_velocity;
 pub mod melt_pool_png;
 pub mod observers;
@@ -13,6 +17,7 @@ pub mod picture;
 pub mod probes_png;
 pub mod process_map_png;
 pub mod pvd;
+pub mod run;
 pub mod scan_png;
 pub mod solidification;
 pub mod summary;

@@ -1,25 +1,25 @@
-//! `hotm run`'s observer: the progress on stderr (a bar, or plain lines off a terminal), and with `--out` the field snapshots,
-//! probe histories and the solidification record, fed by the time loop after every accepted
-//! step and written when the run ends.
+//! The files a run writes while it marches, as one observer: the field snapshots
+//! (`field_snapshots`), the probe histories (`probes.csv`, with pictures `probes.png`) and
+//! the solidification record (`solidification.csv`), fed by the time loop at the start and
+//! after every accepted step. Field snapshots are written as the run goes; probes and the
+//! solidification record are collected and written by [`RunWriters::finish`]. Nothing is
+//! recorded after the first error, which `finish` returns.
 
-use super::progress::Progress;
-use hotm::kernel::discretization::Discretization;
-use hotm::kernel::parallel::Parallelism;
-use hotm::kernel::run::{Observer, StepView};
-use hotm::output::csv::write_solidification_csv;
-use hotm::output::field_snapshots::FieldSnapshots;
-use hotm::output::isotherm_velocity::isotherm_velocities;
-use hotm::output::observers::{ProbeRecorder, SolidificationObserver};
-use hotm::output::probes_png::{draw_probe_history, MeltRange};
-use hotm::output::solidification::SolidificationThresholds;
-use hotm::plan::Plan;
+use crate::kernel::discretization::Discretization;
+use crate::kernel::parallel::Parallelism;
+use crate::kernel::run::{Observer, StepView};
+use crate::output::csv::write_solidification_csv;
+use crate::output::field_snapshots::FieldSnapshots;
+use crate::output::isotherm_velocity::isotherm_velocities;
+use crate::output::observers::{ProbeRecorder, SolidificationObserver};
+use crate::output::probes_png::{draw_probe_history, MeltRange};
+use crate::output::solidification::SolidificationThresholds;
+use crate::plan::Plan;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
-/// Progress bar, field snapshots and probe histories, fed by the time loop.
-pub struct RunObserver {
-    pub progress: Progress,
-    end_s: f64,
+/// Field snapshots, probe histories and the solidification record of a run, as its plan
+/// asks (module doc).
+pub struct RunWriters {
     fields: Option<FieldSnapshots>,
     probes: Option<ProbeWriter>,
     solidification: Option<SolidificationWriter>,
@@ -44,20 +44,17 @@ struct ProbeWriter {
     recorder: ProbeRecorder,
 }
 
-impl RunObserver {
+impl RunWriters {
+    /// The writers `plan` asks for, into the folder `out` (None: no files, the observer
+    /// does nothing), for the material points of `disc`; peak fields tracked on
+    /// `parallelism`. A request the plan cannot meet (a probe name that is not a safe CSV
+    /// column, a mechanical field without mechanics) is refused here, before the run.
     pub fn new(
         plan: &Plan,
         out: Option<&Path>,
         disc: &Discretization,
         parallelism: Parallelism,
-        progress_every: Duration,
-    ) -> Result<RunObserver, String> {
-        let progress = Progress::new(
-            1000,
-            "{spinner} [{elapsed_precise}] {bar:30} {msg} (ETA {eta})",
-            "run",
-            progress_every,
-        );
+    ) -> Result<RunWriters, String> {
         let material = &plan.materials[plan.domain.material];
         let fields = match out {
             Some(out) => {
@@ -115,9 +112,7 @@ impl RunObserver {
             }
             _ => None,
         };
-        Ok(RunObserver {
-            progress,
-            end_s: plan.time.end_s,
+        Ok(RunWriters {
             fields,
             probes,
             solidification,
@@ -125,6 +120,8 @@ impl RunObserver {
         })
     }
 
+    /// Write what was collected (probe histories and their picture, the solidification
+    /// record with its isotherm velocities); the first error met during the run or here.
     pub fn finish(&mut self) -> Result<(), String> {
         if let Some(e) = self.error.take() {
             return Err(e);
@@ -150,40 +147,10 @@ impl RunObserver {
         }
         Ok(())
     }
-}
 
-impl Observer for RunObserver {
-    fn on_start(&mut self, view: &StepView) {
-        if self.observe(view) {
-            if let Some(f) = &mut self.fields {
-                f.on_start(view);
-            }
-        }
-    }
-
-    fn on_step(&mut self, view: &StepView) {
-        if self.observe(view) {
-            if let Some(f) = &mut self.fields {
-                f.on_step(view);
-            }
-        }
-    }
-}
-
-impl RunObserver {
-    /// Progress, probes and solidification at the start and after every accepted step;
-    /// whether the field snapshots go on too (nothing is recorded after the first error).
+    /// Probes and solidification at the start and after every accepted step; whether the
+    /// field snapshots go on too (nothing is recorded after the first error).
     fn observe(&mut self, view: &StepView) -> bool {
-        let fraction = (view.time_s / self.end_s).clamp(0.0, 1.0);
-        let end_s = self.end_s;
-        self.progress.update((fraction * 1000.0) as u64, || {
-            format!(
-                "t = {:.3} ms of {:.3} ms, step {}",
-                view.time_s * 1e3,
-                end_s * 1e3,
-                view.step
-            )
-        });
         if self.error.is_some() || self.fields.as_ref().is_some_and(|f| f.error().is_some()) {
             return false;
         }
@@ -198,5 +165,23 @@ impl RunObserver {
             }
         }
         true
+    }
+}
+
+impl Observer for RunWriters {
+    fn on_start(&mut self, view: &StepView) {
+        if self.observe(view) {
+            if let Some(f) = &mut self.fields {
+                f.on_start(view);
+            }
+        }
+    }
+
+    fn on_step(&mut self, view: &StepView) {
+        if self.observe(view) {
+            if let Some(f) = &mut self.fields {
+                f.on_step(view);
+            }
+        }
     }
 }

@@ -1,17 +1,17 @@
-//! `hotm run`'s pictures and end-of-run files drawn through the shape functions: the surface
-//! height (CSV and picture) and the melt-pool section and top views, each marked with what
-//! the melt-pool tracker measured.
+//! The files a run writes at its end through the shape functions: the surface height (CSV
+//! and picture) and the melt-pool section and top views, each marked with what the
+//! melt-pool tracker measured.
 
-use hotm::kernel::discretization::{Discretization, ShapeEvaluator};
-use hotm::measure::melt_pool::MeltPool;
-use hotm::measure::pool_tracker::CentrelineMeasurement;
-use hotm::measure::Simulation;
-use hotm::output::melt_pool_png::{
+use crate::kernel::discretization::{Discretization, ShapeEvaluator};
+use crate::measure::melt_pool::MeltPool;
+use crate::measure::pool_tracker::CentrelineMeasurement;
+use crate::measure::Simulation;
+use crate::output::melt_pool_png::{
     draw_section, draw_top_marked, sample_grid, SectionMarks, TopMarks,
 };
-use hotm::output::surface_height::{sample_surface_height, write_surface_height_csv, PICTURE_PNG};
-use hotm::output::surface_height_png::draw_surface_height;
-use hotm::plan::Plan;
+use crate::output::surface_height::{sample_surface_height, write_surface_height_csv, PICTURE_PNG};
+use crate::output::surface_height_png::draw_surface_height;
+use crate::plan::Plan;
 use std::path::Path;
 
 /// `surface-height.csv` and `surface-height-across.csv` (u_z of the top face at the end of
@@ -19,7 +19,7 @@ use std::path::Path;
 /// `pictures()`, `surface-height.png`.
 pub fn write_surface_height(
     plan: &Plan,
-    results: &hotm::kernel::run::RunResults,
+    results: &crate::kernel::run::RunResults,
     disc: &Discretization,
     shapes: &dyn ShapeEvaluator,
     out: &Path,

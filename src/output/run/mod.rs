@@ -1,0 +1,219 @@
+//! A run and everything it writes, in one call: what `hotm run` does, for any embedder.
+//! [`run`] and [`run_to_folder`] refuse a plan over the memory limit (from the compiler's
+//! estimate, then from counting the octree, before any large allocation), prepare the output
+//! folder before the build (`output::folder`: refused at once when it cannot be written,
+//! cleared of the previous run's files and of stale temporaries), build the discretization
+//! and march in the run's one thread pool with the standard trackers
+//! (`measure::simulate_on`), the writers (`RunWriters`: field snapshots, probes,
+//! solidification) and the caller's observer (progress, say), then write the surface
+//! height, the melt-pool pictures, `summary.json` and `plan.json` as the plan asks, each
+//! atomically, and the manifest last. They return what was measured, the summary and the
+//! manifest (`RunReport`), or where they stopped (`RunError`); the folder's manifest then
+//! says `complete: false`. Nothing here prints.
+
+mod error;
+mod pictures;
+mod writers;
+
+pub use error::RunError;
+pub use pictures::{write_melt_pool_pictures, write_surface_height};
+pub use writers::RunWriters;
+
+use super::atomic::write_atomic;
+use super::folder::{Manifest, OutputFolder};
+use super::summary::Summary;
+use crate::kernel::build::{build, estimate_counts};
+use crate::kernel::run::{Observer, RunOptions};
+use crate::measure::{simulate_on, Simulation};
+use crate::plan::Plan;
+use std::path::Path;
+use std::time::Instant;
+
+/// How to run, beside the plan.
+#[derive(Clone, Debug, Default)]
+pub struct RunSettings {
+    /// The kernel's numerics and the run's parallelism (`RunOptions`). `threads` sizes the
+    /// run's one rayon pool, in which the build and the march both run (None: one thread per
+    /// core); `profile` asks for the profile in `RunReport::simulation.results.profile`.
+    pub options: RunOptions,
+    /// Refuse a plan estimated to need more memory than this many bytes (None: no limit;
+    /// `compile::memory::default_limit_bytes` is the command line's default).
+    pub memory_limit_bytes: Option<u64>,
+    /// Where the summary's wall time counts from (None: the call), so a caller that
+    /// compiled the plan can count the compilation too.
+    pub started: Option<Instant>,
+}
+
+/// What a run returned: its results and measurements, its summary and what it wrote.
+#[derive(Clone, Debug)]
+pub struct RunReport {
+    /// The kernel's results (ledger, counts, timings, final fields, profile) with the melt
+    /// pool, cooling rate and peak temperatures.
+    pub simulation: Simulation,
+    /// The summary (`summary.json`, `hotm run --json`).
+    pub summary: Summary,
+    /// The manifest of the folder (None for a run without outputs): every file written.
+    pub manifest: Option<Manifest>,
+}
+
+/// Run `plan` without files: the memory refusal, the build and the march with the standard
+/// trackers and `observer`, the summary (module doc).
+pub fn run(
+    plan: &Plan,
+    settings: &RunSettings,
+    observer: &mut dyn Observer,
+) -> Result<RunReport, RunError> {
+    run_with(plan, settings, observer, None)
+}
+
+/// Run `plan` and write every output it asks for into the folder `out`, with its manifest
+/// (module doc). The folder is prepared after the memory refusal and before the build.
+pub fn run_to_folder(
+    plan: &Plan,
+    settings: &RunSettings,
+    observer: &mut dyn Observer,
+    out: &Path,
+) -> Result<RunReport, RunError> {
+    run_with(plan, settings, observer, Some(out))
+}
+
+fn run_with(
+    plan: &Plan,
+    settings: &RunSettings,
+    observer: &mut dyn Observer,
+    out: Option<&Path>,
+) -> Result<RunReport, RunError> {
+    let started = settings.started.unwrap_or_else(Instant::now);
+    let limit = settings.memory_limit_bytes;
+    // The compiler's analytic estimate first: it needs no octree, so even `finest = 5 nm` on a
+    // plate is refused at once with the estimate and the limit.
+    let e = &plan.estimate;
+    refuse_over_limit(plan, e.memory_bytes, e.nodes, e.material_points, limit)?;
+    // The pool made below is the run's one pool: the kernel's own `threads` stays unset so it
+    // makes none.
+    let options = RunOptions {
+        threads: None,
+        ..settings.options.clone()
+    };
+    let build_options = options.build_options(plan);
+    // Then count the octree (cheap) so a typo such as `finest = 5 nm` is refused before any
+    // large allocation.
+    let counts = estimate_counts(plan).map_err(|e| RunError::Sampling(e.to_string()))?;
+    let estimate_bytes = crate::kernel::estimated_run_bytes(&counts, &build_options);
+    let (nodes, points) = (counts.nodes as u64, counts.material_points as u64);
+    refuse_over_limit(plan, estimate_bytes, nodes, points, limit)?;
+
+    // The output folder before the build: one that cannot be written is refused now, not
+    // after the run.
+    let folder = match out {
+        Some(out) => Some(OutputFolder::prepare(out, "run").map_err(RunError::Folder)?),
+        None => None,
+    };
+    let marched = march(plan, settings, &options, observer, out, started);
+    match (marched, folder) {
+        (Ok(mut report), Some(folder)) => {
+            report.manifest = Some(folder.finish().map_err(RunError::Folder)?);
+            Ok(report)
+        }
+        (Ok(report), None) => Ok(report),
+        (Err(error), Some(folder)) => match folder.abandon() {
+            Ok(_) => Err(error),
+            Err(manifest) => Err(RunError::Unfinished {
+                error: Box::new(error),
+                manifest,
+            }),
+        },
+        (Err(error), None) => Err(error),
+    }
+}
+
+/// The build and the march in the run's pool, then the files of the end (all but the
+/// manifest).
+fn march(
+    plan: &Plan,
+    settings: &RunSettings,
+    options: &RunOptions,
+    observer: &mut dyn Observer,
+    out: Option<&Path>,
+    started: Instant,
+) -> Result<RunReport, RunError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(settings.options.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| RunError::ThreadPool(e.to_string()))?;
+    let build_start = Instant::now();
+    let (disc, shapes) = pool
+        .install(|| build(plan, &options.build_options(plan)))
+        .map_err(|e| RunError::ShapeFunctions(e.to_string()))?;
+    let discretize_s = build_start.elapsed().as_secs_f64();
+
+    let mut writers =
+        RunWriters::new(plan, out, &disc, options.parallelism).map_err(RunError::PrepareOutputs)?;
+    let simulation = pool.install(|| {
+        simulate_on(
+            plan,
+            &disc,
+            &shapes,
+            options,
+            &mut (&mut writers, &mut *observer),
+        )
+    });
+    let mut simulation = simulation.map_err(RunError::Kernel)?;
+    simulation.results.timings.discretize_s = discretize_s;
+    if let Some(profile) = simulation.results.profile.as_mut() {
+        profile.correction = shapes.correction_report().cloned();
+    }
+    writers.finish().map_err(RunError::WriteOutputs)?;
+    let summary = Summary::new(plan, &simulation, started.elapsed().as_secs_f64());
+    let bad = summary.non_finite_fields();
+    if !bad.is_empty() {
+        return Err(RunError::NonFinite(
+            bad.into_iter().map(str::to_string).collect(),
+        ));
+    }
+    if let Some(out) = out {
+        let summary_json =
+            serde_json::to_string_pretty(&summary).map_err(|e| RunError::Summary(e.to_string()))?;
+        if plan.outputs.surface_height {
+            write_surface_height(plan, &simulation.results, &disc, &shapes, out)
+                .map_err(RunError::SurfaceHeight)?;
+        }
+        if plan.outputs.pictures {
+            write_melt_pool_pictures(plan, &simulation, &shapes, out)
+                .map_err(RunError::Pictures)?;
+        }
+        let plan_json = serde_json::to_string_pretty(plan).unwrap_or_default();
+        for (name, text) in [("summary.json", &summary_json), ("plan.json", &plan_json)] {
+            let path = out.join(name);
+            write_atomic(&path, text.as_bytes()).map_err(|e| RunError::WriteFile {
+                path: path.clone(),
+                why: e.to_string(),
+            })?;
+        }
+    }
+    Ok(RunReport {
+        simulation,
+        summary,
+        manifest: None,
+    })
+}
+
+/// The memory refusal when `bytes` exceeds the limit.
+fn refuse_over_limit(
+    plan: &Plan,
+    bytes: u64,
+    nodes: u64,
+    material_points: u64,
+    limit: Option<u64>,
+) -> Result<(), RunError> {
+    match limit {
+        Some(limit_bytes) if bytes > limit_bytes => Err(RunError::MemoryLimit {
+            scene: plan.scene.clone(),
+            needed_bytes: bytes,
+            nodes,
+            material_points,
+            limit_bytes,
+        }),
+        _ => Ok(()),
+    }
+}
