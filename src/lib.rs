@@ -65,16 +65,25 @@ pub mod plan;
 pub mod scan;
 pub mod study;
 
+// The public surface, in one place (the crate doc above). Recipes: where sources come from,
+// what loading returns, the diagnostics (`load`, `load_text`, `check`, `compile`,
+// `compile_file` and `render` are defined below).
 pub use diagnostic::{Code, Diagnostic, Severity, Sources};
-pub use kernel::run::{KernelError, NoObserver, Observer, RunOptions, RunResults, StepView};
 pub use lang::lower::{LoadError, Loaded, Override};
 pub use lang::world::{FsWorld, MemoryWorld, World};
+// The plan and its validation.
+pub use plan::{validate, Plan};
+// Running: the one call with its settings, the kernel's options and observer trait.
+pub use kernel::run::{KernelError, NoObserver, Observer, RunOptions, StepView};
+pub use output::run::{run, run_to_folder, RunError, RunReport, RunSettings};
+// The results.
+pub use kernel::run::RunResults;
 pub use measure::melt_pool::MeltPool;
 pub use measure::Simulation;
-pub use output::folder::{FolderError, Manifest, OutputFolder};
-pub use output::run::{run, run_to_folder, RunError, RunReport, RunSettings, RunWriters};
 pub use output::summary::Summary;
-pub use plan::{validate, Plan};
+// The writers.
+pub use output::folder::{FolderError, Manifest, OutputFolder};
+pub use output::run::RunWriters;
 
 use std::path::Path;
 

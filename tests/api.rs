@@ -1,6 +1,7 @@
 //! The library's public surface used as an embedder would: `examples/embed.rs` compiles a
 //! recipe from a string, runs it with its own observer and writes the outputs; the melt pool
-//! it reads and the files its manifest lists are checked here.
+//! it reads and the files its manifest lists are checked here, and the refusals that come
+//! before any kernel work (the output folder, the memory limit).
 
 #[path = "../examples/embed.rs"]
 #[allow(dead_code)]
@@ -12,7 +13,7 @@ fn the_embedding_example_runs_a_recipe_and_writes_its_outputs() {
     let _ = std::fs::remove_dir_all(&out);
     let (report, counter) = embed::embed(&out).unwrap();
 
-    // A melt pool of a 250 W, 100 um spot at 0.8 m/s: tens to hundreds of um each way.
+    // A melt pool of a 120 W, 100 um spot at 1 m/s: tens to hundreds of um each way.
     let pool = report.simulation.melt_pool.as_ref().expect("a melt pool");
     for (name, value) in [
         ("length", pool.length_m),
@@ -64,4 +65,62 @@ fn the_embedding_example_runs_a_recipe_and_writes_its_outputs() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary.melt_pool.unwrap().depth_m, pool.depth_m);
     std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// The example's recipe compiled, for the refusals below.
+fn example_plan() -> hotm::Plan {
+    let loaded = hotm::load_text(&hotm::MemoryWorld::new(), "demo.amr", embed::RECIPE, &[]);
+    let (plan, diagnostics) = hotm::compile(&loaded, None);
+    plan.unwrap_or_else(|| panic!("{}", hotm::render(&diagnostics, &loaded.sources, false)))
+}
+
+/// A file in place of the output folder is refused before the build: the observer sees no
+/// step and the file is left as it was.
+#[test]
+fn an_output_folder_that_cannot_be_written_is_refused_before_the_run() {
+    let plan = example_plan();
+    let file = std::env::temp_dir().join(format!("hotm-api-file-{}", std::process::id()));
+    std::fs::write(&file, "mine").unwrap();
+    let mut counter = embed::StepCounter::default();
+    let error = hotm::run_to_folder(&plan, &hotm::RunSettings::default(), &mut counter, &file)
+        .err()
+        .expect("refused");
+    assert!(
+        matches!(
+            error,
+            hotm::RunError::Folder(hotm::FolderError::NotWritable { .. })
+        ),
+        "{error}"
+    );
+    assert_eq!(counter.steps, 0);
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+    std::fs::remove_file(&file).unwrap();
+}
+
+/// A plan over the memory limit is refused with the estimate before the folder is made.
+#[test]
+fn a_plan_over_the_memory_limit_is_refused_before_the_folder_is_made() {
+    let plan = example_plan();
+    let out = std::env::temp_dir().join(format!("hotm-api-limit-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let settings = hotm::RunSettings {
+        memory_limit_bytes: Some(1 << 20),
+        ..hotm::RunSettings::default()
+    };
+    let error = hotm::run_to_folder(&plan, &settings, &mut hotm::NoObserver, &out)
+        .err()
+        .expect("refused");
+    match &error {
+        hotm::RunError::MemoryLimit {
+            scene,
+            needed_bytes,
+            limit_bytes,
+            ..
+        } => {
+            assert_eq!(scene, "demo");
+            assert!(needed_bytes > limit_bytes, "{error}");
+        }
+        other => panic!("not the memory refusal: {other}"),
+    }
+    assert!(!out.exists());
 }

@@ -11,8 +11,7 @@ use super::report::{self, kernel_error, Outcome, Problem};
 use super::run_progress::RunProgress;
 use clap::Args;
 use hotm::kernel::run::{DiscretizationChoice, RunOptions};
-use hotm::output::summary::Summary;
-use hotm::{Code, RunError, RunSettings};
+use hotm::{Code, RunError, RunSettings, Summary};
 use std::path::Path;
 use std::time::Instant;
 
@@ -94,6 +93,7 @@ fn run_problem(error: &RunError, out: Option<&Path>) -> Problem {
     match error {
         RunError::MemoryLimit { .. } => Problem::new(Code::MemoryLimit, message)
             .help("coarsen `finest`, narrow `refine_within`, or raise the limit with `--max-memory`"),
+        RunError::NotHotm => Problem::new(Code::Discretization, message),
         RunError::Sampling(_) => Problem::new(Code::Discretization, message)
             .help("check the resolution (finest, coarsest, refine_within) against the domain size"),
         RunError::ShapeFunctions(_) => Problem::new(Code::Discretization, message)

@@ -1,7 +1,8 @@
 //! Why a run with outputs ([`super::run`], [`super::run_to_folder`]) stopped: one variant per
-//! stage, in the order they are met (the size refusal, the body's sampling, the folder, the
-//! thread pool, the build, the writers, the kernel, the files at the end). Each says what
-//! failed in its message; the command line adds its code and help.
+//! stage, in the order they are met (the discretization asked for, the size refusal, the
+//! body's sampling, the folder, the thread pool, the build, the writers, the kernel, the
+//! files at the end). Each says what failed in its message; the command line adds its code
+//! and help.
 
 use crate::compile::memory::format_bytes;
 use crate::kernel::run::KernelError;
@@ -25,6 +26,10 @@ pub enum RunError {
         material_points: u64,
         limit_bytes: u64,
     },
+    /// The run options ask for a discretization other than the HOTM one (the grid fixture,
+    /// which only `kernel::run::run` builds, for the kernel's own tests).
+    #[error("a run with outputs uses the HOTM discretization (LME); the grid fixture is for the kernel's tests")]
+    NotHotm,
     /// The octree cannot sample the body (counted before the build).
     #[error("cannot sample the body: {0}")]
     Sampling(String),

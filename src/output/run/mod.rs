@@ -23,7 +23,7 @@ use super::atomic::write_atomic;
 use super::folder::{Manifest, OutputFolder};
 use super::summary::Summary;
 use crate::kernel::build::{build, estimate_counts};
-use crate::kernel::run::{Observer, RunOptions};
+use crate::kernel::run::{DiscretizationChoice, Observer, RunOptions};
 use crate::measure::{simulate_on, Simulation};
 use crate::plan::Plan;
 use std::path::Path;
@@ -34,7 +34,8 @@ use std::time::Instant;
 pub struct RunSettings {
     /// The kernel's numerics and the run's parallelism (`RunOptions`). `threads` sizes the
     /// run's one rayon pool, in which the build and the march both run (None: one thread per
-    /// core); `profile` asks for the profile in `RunReport::simulation.results.profile`.
+    /// core); `profile` asks for the profile in `RunReport::simulation.results.profile`;
+    /// `discretization` must be the default, the HOTM one (`RunError::NotHotm`).
     pub options: RunOptions,
     /// Refuse a plan estimated to need more memory than this many bytes (None: no limit;
     /// `compile::memory::default_limit_bytes` is the command line's default).
@@ -84,6 +85,9 @@ fn run_with(
     out: Option<&Path>,
 ) -> Result<RunReport, RunError> {
     let started = settings.started.unwrap_or_else(Instant::now);
+    if settings.options.discretization != DiscretizationChoice::Lme {
+        return Err(RunError::NotHotm);
+    }
     let limit = settings.memory_limit_bytes;
     // The compiler's analytic estimate first: it needs no octree, so even `finest = 5 nm` on a
     // plate is refused at once with the estimate and the limit.
