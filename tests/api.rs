@@ -83,8 +83,7 @@ fn an_output_folder_that_cannot_be_written_is_refused_before_the_run() {
     std::fs::write(&file, "mine").unwrap();
     let mut counter = embed::StepCounter::default();
     let error = hotm::run_to_folder(&plan, &hotm::RunSettings::default(), &mut counter, &file)
-        .err()
-        .expect("refused");
+        .expect_err("refused");
     assert!(
         matches!(
             error,
@@ -107,9 +106,8 @@ fn a_plan_over_the_memory_limit_is_refused_before_the_folder_is_made() {
         memory_limit_bytes: Some(1 << 20),
         ..hotm::RunSettings::default()
     };
-    let error = hotm::run_to_folder(&plan, &settings, &mut hotm::NoObserver, &out)
-        .err()
-        .expect("refused");
+    let error =
+        hotm::run_to_folder(&plan, &settings, &mut hotm::NoObserver, &out).expect_err("refused");
     match &error {
         hotm::RunError::MemoryLimit {
             scene,
