@@ -5,7 +5,7 @@
 //!
 //! The names re-exported here are the library's surface; start with them. A recipe (`.amr`)
 //! is loaded and checked ([`load`], [`load_text`], [`check`]), compiled to a [`Plan`]
-//! ([`compile`], [`compile_file`]; a plan read from JSON is checked with [`validate`]), then
+//! ([`compile()`], [`compile_file`]; a plan read from JSON is checked with [`validate()`]), then
 //! run: [`run`] returns the results, [`run_to_folder`] also writes every output the plan asks
 //! for (field snapshots, probes, solidification, surface height, pictures, `summary.json`,
 //! `plan.json` and the folder's `manifest.json`), exactly what `hotm run --out DIR` writes.

@@ -5,7 +5,7 @@
 //! syntax: no spans, no `let` names, no file paths. The compiler (`crate::compile`) produces
 //! it, the kernel consumes it, and either side can be rewritten without the other.
 //! A plan can also be built in code (see `examples/`) or read back from JSON (`hotm run
-//! PLAN.json`), so its fields are public and documented with their units; [`validate`] checks
+//! PLAN.json`), so its fields are public and documented with their units; [`validate()`] checks
 //! any plan, however it was made, before the kernel sees it.
 //!
 //! Conventions: the domain's top face is z = 0 and the body lies below it (z <= 0); the laser
