@@ -2,8 +2,9 @@
 //! `--set finest=40um` (about a second per case): CSV and JSON shape and values, physical
 //! trends (a deeper and wider pool with more power, a shallower one with more speed), the
 //! process-map PNGs, regime flags on a crafted material with a boiling point, `--emit-plans`
-//! with `hotm run` of an emitted plan, memory refusal, a failing case that does not stop the
-//! sweep, and clear errors for bad `--vary`.
+//! with `hotm run` of an emitted plan, memory refusal, refused and failing cases recorded with
+//! their codes beside the cases that run (and the exit code of the worst), and clear errors
+//! for bad `--vary`.
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -281,6 +282,7 @@ fn cases_over_the_memory_limit_are_refused_before_running() {
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for c in json["cases"].as_array().unwrap() {
         assert_eq!(c["status"], "refused", "{c}");
+        assert_eq!(c["code"], "amr::memory_limit", "{c}");
         let d = c["diagnostic"].as_str().unwrap();
         assert!(
             d.contains("limit of 1.0 MB") && d.contains("estimated"),
@@ -359,7 +361,9 @@ fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
         done.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
     });
     assert_eq!(done.into_inner(), 2);
-    assert_eq!(results[0].status, CaseStatus::Failed);
+    // Refused at the kernel's entry: it never ran.
+    assert_eq!(results[0].status, CaseStatus::Refused);
+    assert_eq!(results[0].code, Some(hotm::Code::KernelPlan));
     let diagnostic = results[0].diagnostic.as_deref().unwrap_or("");
     assert!(diagnostic.contains("liquidus"), "{diagnostic}");
     assert!(results[0].depth_m.is_none() && results[0].flags.is_none());
@@ -370,4 +374,164 @@ fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
         results[1].diagnostic
     );
     assert!(results[1].depth_m.is_some_and(|d| d > 30e-6));
+    assert_eq!(results[1].code, None);
+}
+
+/// The rows of `sweep.csv` as maps from column to cell (the CSV quotes only the last,
+/// free-text column).
+fn csv_rows(csv: &str) -> Vec<std::collections::HashMap<String, String>> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|line| {
+            let (cells, last) = match line.find(",\"") {
+                Some(k) => (&line[..k], line[k + 2..line.len() - 1].to_string()),
+                None => {
+                    let k = line.rfind(',').unwrap();
+                    (&line[..k], line[k + 1..].to_string())
+                }
+            };
+            let mut cells: Vec<String> = cells.split(',').map(String::from).collect();
+            cells.push(last);
+            assert_eq!(cells.len(), header.len(), "{line}");
+            header.iter().map(|h| h.to_string()).zip(cells).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_case_the_compiler_refuses_is_recorded_beside_the_one_that_runs() {
+    // finest 40 um under a 30 um spot: `plan::validate` refuses the melt-pool outputs
+    // (`amr::coarse_resolution`); the 85 um spot runs.
+    let dir = scratch("refused");
+    let out = sweep(&[
+        RECIPE,
+        "--vary",
+        "radius=30um..85um:2",
+        "--set",
+        "finest=40um",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("error[amr::coarse_resolution]: case 0 (radius=30 µm) REFUSED"),
+        "{stderr}"
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cases = json["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    let (refused, ran) = (&cases[0], &cases[1]);
+    assert_eq!(refused["index"], 0);
+    assert_eq!(refused["status"], "refused", "{refused}");
+    assert_eq!(refused["code"], "amr::coarse_resolution", "{refused}");
+    let d = refused["diagnostic"].as_str().unwrap();
+    assert!(d.contains("coarser than the spot radius (30.0 um)"), "{d}");
+    assert!(refused["depth_m"].is_null() && refused["flags"].is_null());
+    assert!(refused["estimated_memory_bytes"].is_null(), "{refused}");
+    assert_eq!(num(&refused["values"], "radius"), 30e-6);
+    assert_eq!(ran["index"], 1);
+    assert_eq!(ran["status"], "ok", "{ran}");
+    assert!(
+        ran["code"].is_null() && ran["diagnostic"].is_null(),
+        "{ran}"
+    );
+    assert!(num(ran, "depth_m") > 0.0, "{ran}");
+    assert_eq!(json, {
+        let file = std::fs::read_to_string(dir.join("sweep.json")).unwrap();
+        let mut written: serde_json::Value = serde_json::from_str(&file).unwrap();
+        written["wall_time_s"] = json["wall_time_s"].clone();
+        written
+    });
+    let rows = csv_rows(&std::fs::read_to_string(dir.join("sweep.csv")).unwrap());
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["index"], "0");
+    assert_eq!(rows[0]["status"], "refused");
+    assert_eq!(rows[0]["code"], "amr::coarse_resolution");
+    assert_eq!(rows[0]["depth_m"], "");
+    assert!(rows[0]["diagnostic"].contains("coarser than the spot radius"));
+    assert_eq!(rows[1]["status"], "ok");
+    assert_eq!(rows[1]["code"], "");
+    assert_eq!(rows[1]["diagnostic"], "");
+    let depth: f64 = rows[1]["depth_m"].parse().unwrap();
+    assert_eq!(depth, num(ran, "depth_m"));
+    // The line plot draws the refused case as a grey marker.
+    assert!(dir.join("depth-map.png").exists());
+    // `--emit-plans`: the plan of the case that compiles, the refusal of the other.
+    let plans = dir.join("plans");
+    let out = sweep(&[
+        RECIPE,
+        "--vary",
+        "radius=30um..85um:2",
+        "--set",
+        "finest=40um",
+        "--emit-plans",
+        plans.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(
+            "error[amr::coarse_resolution]: case 0 (radius=30 µm) REFUSED, no plan written"
+        ),
+        "{stderr}"
+    );
+    assert!(!plans.join("case-000.json").exists());
+    assert!(plans.join("case-001.json").exists());
+    let index = std::fs::read_to_string(plans.join("cases.csv")).unwrap();
+    assert_eq!(index.lines().count(), 2, "{index}");
+    assert!(
+        index.lines().nth(1).unwrap().starts_with("case-001.json,"),
+        "{index}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_numerical_failure_is_recorded_and_the_sweep_exits_3() {
+    // A 20 um spot: 40 W runs; 1 kW passes twice the boiling point within a few steps.
+    let dir = scratch("numerical");
+    let out = sweep(&[
+        "recipes/stress/high-power.amr",
+        "--vary",
+        "power=40W..1kW:2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("error[kernel::numerical]: case 1 (power=1000 W) FAILED"),
+        "{stderr}"
+    );
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("FAILED (kernel::numerical)"), "{table}");
+    let rows = csv_rows(&std::fs::read_to_string(dir.join("sweep.csv")).unwrap());
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["status"], "ok");
+    assert_eq!(rows[0]["code"], "");
+    assert!(rows[0]["depth_m"].parse::<f64>().unwrap() > 0.0);
+    assert_eq!(rows[1]["status"], "failed");
+    assert_eq!(rows[1]["code"], "kernel::numerical");
+    assert!(
+        rows[1]["diagnostic"].contains("boiling point"),
+        "{:?}",
+        rows[1]
+    );
+    assert_eq!(rows[1]["depth_m"], "");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
+    let codes: Vec<&serde_json::Value> = json["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| &c["code"])
+        .collect();
+    assert_eq!(
+        codes,
+        [&serde_json::Value::Null, &"kernel::numerical".into()]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

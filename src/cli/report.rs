@@ -163,11 +163,7 @@ pub fn cannot_write(path: &Path, reason: impl std::fmt::Display) -> Problem {
 /// A kernel failure: `kernel::numerical` for a failure during the time loop, `kernel::plan`
 /// for a plan the kernel cannot run as given; with the kernel's help.
 pub fn kernel_error(e: &KernelError) -> Problem {
-    let code = match e {
-        KernelError::Numerical { .. } => Code::Numerical,
-        KernelError::InvalidPlan { .. } | KernelError::Material(_) => Code::KernelPlan,
-    };
-    Problem::new(code, e.to_string()).help(e.help())
+    Problem::new(hotm::study::kernel_code(e), e.to_string()).help(e.help())
 }
 
 /// Print diagnostics (errors and warnings) of a recipe or plan on stderr.

@@ -2,7 +2,9 @@
 //! `--set` overrides), run in parallel with a progress bar over cases, then a table on stdout
 //! (or `--json`) and, with `--out DIR`, `sweep.csv`, `sweep.json`, `depth-map.png` and
 //! `width-map.png`; `--emit-plans DIR` writes one plan per case and an index instead of
-//! running. A case that fails or is refused is reported and the others still run.
+//! running. A case that is refused (its recipe or plan has errors, its memory estimate is over
+//! the limit) or fails (numerically) is reported with its code and the others still run; the
+//! sweep exits with the worst case's code (`report::exit_code`).
 
 use super::args::{cores, thread_count, MemoryLimit, ProgressArgs, RecipeInput, ResultOutput};
 use super::output_folder::OutputFolder;
@@ -15,9 +17,10 @@ use hotm::output::process_map_png::{
     draw_line_plot, draw_process_map, short_number, LinePlot, MapAxis, MapCell, ProcessMap,
 };
 use hotm::study::sweep::{
-    cases_index_csv, compile_cases, concurrent_jobs, grid, layer_thickness, parse_vary,
-    plan_file_name, resolve_axes, run_cases, to_csv, Axis, CaseResult, CaseStatus, CompiledCase,
-    Criteria, LayerThicknessSource, RunSettings, SweepError, SweepReport, KEYHOLE_DEPTH_TO_WIDTH,
+    cases_index_csv, compile_cases, concurrent_jobs, grid, in_case_order, layer_thickness,
+    parse_vary, plan_file_name, resolve_axes, run_cases, to_csv, Axis, CaseResult, CaseStatus,
+    CompiledCase, Criteria, LayerThicknessSource, RefusedCase, RunSettings, SweepError,
+    SweepReport, KEYHOLE_DEPTH_TO_WIDTH,
 };
 use hotm::{Code, FsWorld};
 use std::path::{Path, PathBuf};
@@ -87,9 +90,9 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
     )
     .map_err(|e| sweep_error(e, color))?;
     report::print_diagnostics(&compiled.warnings, &compiled.sources, color);
-    let cases = compiled.cases;
+    let (cases, refused) = (compiled.cases, compiled.refused);
     if let Some(dir) = &args.emit_plans {
-        return emit_plans(dir, &axes, &cases);
+        return emit_plans(dir, &axes, &cases, &refused);
     }
     let folder = match &args.output.out {
         Some(out) => Some(OutputFolder::prepare(out, "sweep").map_err(Problem::report)?),
@@ -136,12 +139,16 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
         memory_limit_bytes: limit,
         layer_thickness_m: layer_m,
     };
+    let total = cases.len() + refused.len();
+    let refused_text = match refused.len() {
+        0 => String::new(),
+        n => format!(" ({n} refused by the compiler, listed at the end)"),
+    };
     eprintln!(
-        "sweep of {} ({}): {} case{}, {jobs} at a time, {threads_per_case} thread{} each",
+        "sweep of {} ({}): {total} case{}{refused_text}, {jobs} at a time, {threads_per_case} thread{} each",
         file.display(),
         first.scene,
-        cases.len(),
-        if cases.len() == 1 { "" } else { "s" },
+        if total == 1 { "" } else { "s" },
         if threads_per_case == 1 { "" } else { "s" }
     );
     let progress = Mutex::new((
@@ -163,7 +170,11 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
             });
         }
     };
-    let results = run_cases(&cases, &axes, &settings, &on_done);
+    let results = in_case_order(
+        &refused,
+        run_cases(&cases, &axes, &settings, &on_done),
+        &axes,
+    );
     if let Ok(guard) = progress.lock() {
         guard.0.finish();
     }
@@ -201,9 +212,9 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
                 "case {} ({}) {}: {d}",
                 r.index,
                 values_text(&axes, r),
-                status_text(r)
+                status_word(r)
             );
-            match case_code(r.status) {
+            match r.code {
                 Some(code) => eprint!("{}", Problem::new(code, text).text()),
                 None => eprintln!("{text}"),
             }
@@ -216,20 +227,15 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
         eprintln!("written to {}", out.display());
     }
     // Each case's error is printed above; the sweep ends with the worst of them.
-    let failures = report.cases.iter().filter_map(|r| case_code(r.status));
-    match failures.map(Failed).reduce(Failed::worse) {
-        Some(failed) => Err(failed),
-        None => Ok(()),
-    }
+    worst(report.cases.iter().filter_map(|r| r.code))
 }
 
-/// The code of a case that did not run to the end: failed in the kernel (numerical), or
-/// refused for its memory estimate.
-fn case_code(status: CaseStatus) -> Option<Code> {
-    match status {
-        CaseStatus::Ok => None,
-        CaseStatus::Failed => Some(Code::Numerical),
-        CaseStatus::Refused => Some(Code::MemoryLimit),
+/// The outcome of a sweep whose cases ended with these codes: the one with the highest exit
+/// code (`kernel::numerical` 3 over a refusal's 1), done when there are none.
+fn worst(codes: impl Iterator<Item = Code>) -> Outcome {
+    match codes.map(Failed).reduce(Failed::worse) {
+        Some(failed) => Err(failed),
+        None => Ok(()),
     }
 }
 
@@ -254,7 +260,7 @@ fn sweep_error(e: SweepError, color: bool) -> Failed {
                 .collect();
             match case {
                 Some(k) => eprintln!(
-                    "error: case {k} of the sweep does not compile ({})",
+                    "error: no case of the sweep compiles; case {k} ({}) is shown above",
                     sets.join(" ")
                 ),
                 None if !sets.is_empty() => {
@@ -291,8 +297,14 @@ fn parse_length(text: &str) -> Result<f64, String> {
     Ok(m)
 }
 
-/// One plan JSON per case and `cases.csv` in `dir`; nothing runs.
-fn emit_plans(dir: &Path, axes: &[Axis], cases: &[CompiledCase]) -> Outcome {
+/// One plan JSON per compiled case and `cases.csv` in `dir`; nothing runs. The cases the
+/// compiler refused have no plan: each is reported, and the command ends with their code.
+fn emit_plans(
+    dir: &Path,
+    axes: &[Axis],
+    cases: &[CompiledCase],
+    refused: &[RefusedCase],
+) -> Outcome {
     let folder = OutputFolder::prepare(dir, "sweep --emit-plans").map_err(Problem::report)?;
     for c in cases {
         let path = dir.join(plan_file_name(c.spec.index));
@@ -313,9 +325,19 @@ fn emit_plans(dir: &Path, axes: &[Axis], cases: &[CompiledCase]) -> Outcome {
         "{} plans and cases.csv written to {}; run one with `hotm run {}`",
         cases.len(),
         dir.display(),
-        dir.join(plan_file_name(0)).display()
+        dir.join(plan_file_name(cases[0].spec.index)).display()
     );
-    Ok(())
+    for r in refused {
+        let values = CaseResult::refused(r, axes);
+        let text = format!(
+            "case {} ({}) REFUSED, no plan written: {}",
+            r.spec.index,
+            values_text(axes, &values),
+            r.diagnostic
+        );
+        eprint!("{}", Problem::new(r.code, text).text());
+    }
+    worst(refused.iter().map(|r| r.code))
 }
 
 /// Display scale and unit of an axis: lengths in µm, everything else in SI.
@@ -351,11 +373,22 @@ fn values_text(axes: &[Axis], r: &CaseResult) -> String {
         .join(" ")
 }
 
-fn status_text(r: &CaseResult) -> String {
+/// `FAILED` or `REFUSED` for a case that did not run to the end, `ok` for one that did.
+fn status_word(r: &CaseResult) -> &'static str {
     match r.status {
-        CaseStatus::Failed => return "FAILED".into(),
-        CaseStatus::Refused => return "REFUSED".into(),
-        CaseStatus::Ok => {}
+        CaseStatus::Failed => "FAILED",
+        CaseStatus::Refused => "REFUSED",
+        CaseStatus::Ok => "ok",
+    }
+}
+
+/// The regime of a case that ran, else `FAILED` or `REFUSED` with the code of why.
+fn status_text(r: &CaseResult) -> String {
+    if r.status != CaseStatus::Ok {
+        return match r.code {
+            Some(code) => format!("{} ({code})", status_word(r)),
+            None => status_word(r).into(),
+        };
     }
     let Some(f) = &r.flags else {
         return "ok".into();
@@ -531,4 +564,27 @@ fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), Str
             .map_err(|e| format!("cannot draw {file}: {e}"))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sweep_ends_with_its_worst_case() {
+        assert_eq!(worst(std::iter::empty()), Ok(()));
+        let refused = [Code::CoarseResolution, Code::MemoryLimit, Code::KernelPlan];
+        assert_eq!(
+            worst(refused.into_iter()),
+            Err(Failed(Code::CoarseResolution))
+        );
+        let mixed = [Code::MemoryLimit, Code::Numerical, Code::Discretization];
+        let failed = worst(mixed.into_iter());
+        assert_eq!(failed, Err(Failed(Code::Numerical)));
+        assert_eq!(report::outcome_exit_code(&failed), 3);
+        let no_pool = worst([Code::Numerical, Code::ThreadPool].into_iter());
+        assert_eq!(report::outcome_exit_code(&no_pool), 3);
+        let no_pool = worst([Code::MemoryLimit, Code::ThreadPool].into_iter());
+        assert_eq!(report::outcome_exit_code(&no_pool), 2);
+    }
 }

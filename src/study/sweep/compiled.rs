@@ -1,9 +1,11 @@
 //! Every case of the grid compiled to its plan before anything runs, with the recipe's
-//! hatching layer thickness.
+//! hatching layer thickness. A case whose recipe or plan has errors (its varied value out of
+//! range, a plan `plan::validate` refuses) is set aside as refused and the others go on; only
+//! a sweep in which no case compiles stops here.
 
 use super::error::SweepError;
 use super::grid::CaseSpec;
-use crate::diagnostic::{has_errors, Diagnostic};
+use crate::diagnostic::{has_errors, Code, Diagnostic};
 use crate::lang::recipe::ScanValue;
 use crate::{Plan, Sources, World};
 use std::path::Path;
@@ -17,15 +19,30 @@ pub struct CompiledCase {
     pub recipe_layer_thickness_m: Option<f64>,
 }
 
-/// Every case compiled, and the first case's warnings (the others repeat them).
+/// A case the compiler refused: not run, reported with its first error.
+#[derive(Clone, Debug)]
+pub struct RefusedCase {
+    pub spec: CaseSpec,
+    /// The first error's code (`amr::out_of_range`, `amr::coarse_resolution`, ...).
+    pub code: Code,
+    /// The first error's message and what to try.
+    pub diagnostic: String,
+}
+
+/// Every case compiled or refused, and the first compiled case's warnings (the others repeat
+/// them).
 #[derive(Debug)]
 pub struct CompiledSweep {
     pub cases: Vec<CompiledCase>,
+    /// The cases whose recipe or plan has errors, in case order.
+    pub refused: Vec<RefusedCase>,
     pub warnings: Vec<Diagnostic>,
     pub sources: Sources,
 }
 
-/// Compile every case up front (a recipe error in any case stops the sweep before it runs).
+/// Compile every case up front. A case with errors is refused (its first error kept) and the
+/// others compile; when no case compiles, the first case's diagnostics stop the sweep
+/// (`SweepError::Recipe`), since then the recipe itself, not one varied value, is at fault.
 pub fn compile_cases(
     world: &dyn World,
     path: &Path,
@@ -33,7 +50,9 @@ pub fn compile_cases(
     specs: Vec<CaseSpec>,
 ) -> Result<CompiledSweep, SweepError> {
     let mut cases = Vec::with_capacity(specs.len());
+    let mut refused = Vec::new();
     let mut first: Option<(Vec<Diagnostic>, Sources)> = None;
+    let mut first_refusal: Option<SweepError> = None;
     for spec in specs {
         let loaded = crate::load(world, path, &spec.overrides)?;
         let (plan, found) = crate::compile(&loaded, scene);
@@ -41,12 +60,16 @@ pub fn compile_cases(
         diagnostics.extend(found);
         crate::sort_diagnostics(&mut diagnostics);
         let Some(plan) = plan.filter(|_| !has_errors(&diagnostics)) else {
-            return Err(SweepError::Recipe {
-                case: Some(spec.index),
-                overrides: spec.overrides,
-                diagnostics,
-                sources: loaded.sources,
-            });
+            refused.push(refusal(&spec, &diagnostics));
+            if first_refusal.is_none() {
+                first_refusal = Some(SweepError::Recipe {
+                    case: Some(spec.index),
+                    overrides: spec.overrides,
+                    diagnostics,
+                    sources: loaded.sources,
+                });
+            }
+            continue;
         };
         let recipe_layer_thickness_m = loaded
             .recipe
@@ -63,12 +86,42 @@ pub fn compile_cases(
             recipe_layer_thickness_m,
         });
     }
+    if cases.is_empty() {
+        if let Some(error) = first_refusal {
+            return Err(error);
+        }
+    }
     let (warnings, sources) = first.unwrap_or_default();
     Ok(CompiledSweep {
         cases,
+        refused,
         warnings,
         sources,
     })
+}
+
+/// A refused case with its first error: the message, the label at fault in parentheses
+/// (`1.4 is outside [0, 1]`), then the help after `; `.
+fn refusal(spec: &CaseSpec, diagnostics: &[Diagnostic]) -> RefusedCase {
+    let first = diagnostics.iter().find(|d| d.is_error());
+    let diagnostic = match first {
+        Some(d) => {
+            let mut text = d.message.clone();
+            if let Some(label) = d.primary.as_ref().filter(|l| !l.text.is_empty()) {
+                text.push_str(&format!(" ({})", label.text));
+            }
+            if let Some(help) = &d.help {
+                text.push_str(&format!("; {help}"));
+            }
+            text
+        }
+        None => "the case does not compile".to_string(),
+    };
+    RefusedCase {
+        spec: spec.clone(),
+        code: first.map_or(Code::Syntax, |d| d.code),
+        diagnostic,
+    }
 }
 
 /// The layer thickness of the first hatching in a scan, m (a thickness of 0 means none given).

@@ -13,7 +13,7 @@ pub fn to_csv(axes: &[Axis], results: &[CaseResult]) -> String {
     for a in axes {
         let _ = write!(s, ",{}", a.column());
     }
-    s.push_str(",status,length_m,width_m,depth_m,peak_temperature_K,cooling_rate_K_per_s,balance_error,wall_time_s,nodes,steps,lack_of_fusion,conduction_mode,keyhole_risk,keyhole_reasons,diagnostic\n");
+    s.push_str(",status,length_m,width_m,depth_m,peak_temperature_K,cooling_rate_K_per_s,balance_error,wall_time_s,nodes,steps,lack_of_fusion,conduction_mode,keyhole_risk,keyhole_reasons,code,diagnostic\n");
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
     let opt_n = |x: Option<usize>| x.map_or(String::new(), |v| v.to_string());
     for r in results {
@@ -35,7 +35,7 @@ pub fn to_csv(axes: &[Axis], results: &[CaseResult]) -> String {
             .map_or(String::new(), |x| x.keyhole_reasons.join("; "));
         let _ = writeln!(
             s,
-            ",{status},{},{},{},{},{},{},{:.3},{},{},{},{},{},{},{}",
+            ",{status},{},{},{},{},{},{},{:.3},{},{},{},{},{},{},{},{}",
             opt(r.length_m),
             opt(r.width_m),
             opt(r.depth_m),
@@ -49,6 +49,7 @@ pub fn to_csv(axes: &[Axis], results: &[CaseResult]) -> String {
             flag(|x| x.conduction_mode),
             flag(|x| x.keyhole_risk),
             csv_field(&reasons),
+            r.code.map_or("", |c| c.as_str()),
             csv_field(r.diagnostic.as_deref().unwrap_or(""))
         );
     }

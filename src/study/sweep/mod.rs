@@ -7,9 +7,13 @@
 //!
 //! One job per file: `vary.rs` (the `--vary` text), `axes.rs` (axes resolved against the
 //! recipe), `grid.rs` (the cartesian grid of cases), `compiled.rs` (every case compiled up
-//! front), `regime.rs` (the process-map rules: lack of fusion, conduction, keyhole risk),
-//! `run.rs` (the cases on worker threads, memory refusal per case), `results.rs` (a case's
-//! outcome and the report), `csv.rs` (`sweep.csv`, the `--emit-plans` index) and `error.rs`.
+//! front; a case with errors is refused and the others go on), `regime.rs` (the process-map
+//! rules: lack of fusion, conduction, keyhole risk), `run.rs` (the cases on worker threads,
+//! memory refusal per case), `results.rs` (a case's outcome with its code, and the report),
+//! `csv.rs` (`sweep.csv`, the `--emit-plans` index) and `error.rs`.
+//!
+//! A case that cannot run is `refused` and one that stops is `failed`, each with the `Code`
+//! of why; the sweep goes on with the others and the command's exit code follows the worst.
 
 mod axes;
 mod compiled;
@@ -22,7 +26,7 @@ mod run;
 mod vary;
 
 pub use axes::{column_name, resolve_axes, Axis, MAX_CASES};
-pub use compiled::{compile_cases, CompiledCase, CompiledSweep};
+pub use compiled::{compile_cases, CompiledCase, CompiledSweep, RefusedCase};
 pub use csv::{cases_index_csv, plan_file_name, to_csv};
 pub use error::SweepError;
 pub use grid::{grid, CaseSpec};
@@ -30,6 +34,6 @@ pub use regime::{
     classify, layer_thickness, Criteria, LayerThicknessSource, RegimeFlags,
     DEFAULT_LAYER_THICKNESS_M, KEYHOLE_DEPTH_TO_WIDTH,
 };
-pub use results::{CaseResult, CaseStatus, SweepReport};
+pub use results::{in_case_order, CaseResult, CaseStatus, SweepReport};
 pub use run::{concurrent_jobs, run_case, run_cases, RunSettings};
 pub use vary::{parse_vary, VarySpec};

@@ -2,9 +2,11 @@
 //! that holds them all.
 
 use super::axes::Axis;
-use super::compiled::CompiledCase;
+use super::compiled::{CompiledCase, RefusedCase};
+use super::grid::CaseSpec;
 use super::regime::{Criteria, RegimeFlags};
-use serde::Serialize;
+use crate::diagnostic::Code;
+use serde::{Serialize, Serializer};
 use std::collections::BTreeMap;
 
 /// How a case ended.
@@ -12,9 +14,12 @@ use std::collections::BTreeMap;
 #[serde(rename_all = "snake_case")]
 pub enum CaseStatus {
     Ok,
-    /// The kernel stopped with a numerical error (or non-finite results).
+    /// Ran and stopped: a numerical failure in the kernel, non-finite results, a panic, or no
+    /// thread pool to run on.
     Failed,
-    /// Not run: its estimated memory exceeds the limit.
+    /// Not run: its recipe or plan has errors (compiler or `plan::validate`, also at the
+    /// kernel's entry), its estimated memory exceeds the limit, or its body cannot be
+    /// discretised.
     Refused,
 }
 
@@ -30,6 +35,10 @@ pub struct CaseResult {
     #[serde(skip)]
     pub grid_index: Vec<usize>,
     pub status: CaseStatus,
+    /// The code of what went wrong (failed and refused cases), as its string
+    /// (`kernel::numerical`, `amr::memory_limit`); the command's exit code follows it.
+    #[serde(serialize_with = "code_name")]
+    pub code: Option<Code>,
     /// What went wrong and what to try (failed and refused cases).
     pub diagnostic: Option<String>,
     pub length_m: Option<f64>,
@@ -44,24 +53,55 @@ pub struct CaseResult {
     pub wall_time_s: f64,
     pub nodes: Option<usize>,
     pub steps: Option<usize>,
-    /// The larger of the compiler's and the octree count's memory estimates, bytes.
-    pub estimated_memory_bytes: u64,
+    /// The larger of the compiler's and the octree count's memory estimates, bytes (None
+    /// when the case did not compile).
+    pub estimated_memory_bytes: Option<u64>,
     /// None when the case did not run or has no melt-pool measurement.
     pub flags: Option<RegimeFlags>,
 }
 
+/// A code as its string (`kernel::numerical`), `null` when absent.
+fn code_name<S: Serializer>(code: &Option<Code>, serializer: S) -> Result<S::Ok, S::Error> {
+    match code {
+        Some(code) => serializer.serialize_str(code.as_str()),
+        None => serializer.serialize_none(),
+    }
+}
+
 impl CaseResult {
     pub(super) fn new(case: &CompiledCase, axes: &[Axis]) -> CaseResult {
+        let mut result = CaseResult::of_spec(&case.spec, axes);
+        result.estimated_memory_bytes = Some(case.plan.estimate.memory_bytes);
+        result
+    }
+
+    /// A case the compiler refused, with its first error.
+    pub fn refused(case: &RefusedCase, axes: &[Axis]) -> CaseResult {
+        let mut result = CaseResult::of_spec(&case.spec, axes);
+        result.stop(CaseStatus::Refused, case.code, case.diagnostic.clone());
+        result
+    }
+
+    /// End the case as failed or refused, with the code and what went wrong.
+    pub(super) fn stop(&mut self, status: CaseStatus, code: Code, diagnostic: impl Into<String>) {
+        self.status = status;
+        self.code = Some(code);
+        self.diagnostic = Some(diagnostic.into());
+    }
+
+    /// A case that has not run yet: its values, nothing measured.
+    fn of_spec(spec: &CaseSpec, axes: &[Axis]) -> CaseResult {
         CaseResult {
-            index: case.spec.index,
+            index: spec.index,
             values: axes
                 .iter()
-                .zip(&case.spec.values_si)
+                .zip(&spec.values_si)
                 .map(|(a, &v)| (a.name.clone(), v))
                 .collect(),
-            values_si: case.spec.values_si.clone(),
-            grid_index: case.spec.grid_index.clone(),
+            values_si: spec.values_si.clone(),
+            grid_index: spec.grid_index.clone(),
             status: CaseStatus::Ok,
+            code: None,
             diagnostic: None,
             length_m: None,
             width_m: None,
@@ -72,10 +112,22 @@ impl CaseResult {
             wall_time_s: 0.0,
             nodes: None,
             steps: None,
-            estimated_memory_bytes: case.plan.estimate.memory_bytes,
+            estimated_memory_bytes: None,
             flags: None,
         }
     }
+}
+
+/// Every case's result in case order: the cases the compiler refused and those that ran.
+pub fn in_case_order(
+    refused: &[RefusedCase],
+    ran: Vec<CaseResult>,
+    axes: &[Axis],
+) -> Vec<CaseResult> {
+    let mut all = ran;
+    all.extend(refused.iter().map(|r| CaseResult::refused(r, axes)));
+    all.sort_by_key(|r| r.index);
+    all
 }
 
 /// The machine-readable sweep (`--json`, `sweep.json`).

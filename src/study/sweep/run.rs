@@ -1,15 +1,19 @@
 //! Running the cases: how many at once, each on its own rayon pool of plain worker threads,
-//! and one case from its memory check through the kernel to its measurements and flags.
+//! and one case from its memory check through the kernel to its measurements and flags. A
+//! case that cannot run is refused and one that stops is failed, each with its `Code`; the
+//! other cases go on.
 
 use super::axes::Axis;
 use super::compiled::CompiledCase;
 use super::regime::classify;
 use super::results::{CaseResult, CaseStatus};
 use crate::compile::memory::format_bytes;
+use crate::diagnostic::Code;
 use crate::kernel::build::{estimate_counts, BuildOptions};
 use crate::kernel::run::{DiscretizationChoice, NoObserver, RunOptions};
 use crate::measure::simulate;
 use crate::output::summary::Summary;
+use crate::study::kernel_code;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -72,8 +76,8 @@ pub fn run_cases(
                         Ok(pool) => pool.install(|| run_case(case, axes, settings)),
                         Err(e) => {
                             let mut r = CaseResult::new(case, axes);
-                            r.status = CaseStatus::Failed;
-                            r.diagnostic = Some(format!("cannot start the thread pool: {e}"));
+                            let why = format!("cannot start the thread pool: {e}");
+                            r.stop(CaseStatus::Failed, Code::ThreadPool, why);
                             r
                         }
                     };
@@ -90,9 +94,11 @@ pub fn run_cases(
         .zip(cases)
         .map(|(r, case)| {
             r.unwrap_or_else(|| {
+                // Only a panic outside the kernel's `catch_unwind` stops a worker: a bug,
+                // reported like a kernel panic.
                 let mut r = CaseResult::new(case, axes);
-                r.status = CaseStatus::Failed;
-                r.diagnostic = Some("the case's worker stopped before finishing it".into());
+                let why = "the case's worker stopped before finishing it";
+                r.stop(CaseStatus::Failed, Code::Numerical, why);
                 r
             })
         })
@@ -106,8 +112,7 @@ pub fn run_case(case: &CompiledCase, axes: &[Axis], settings: &RunSettings) -> C
     let mut result = CaseResult::new(case, axes);
     let plan = &case.plan;
     let refuse = |result: &mut CaseResult, bytes: u64, nodes: u64, points: u64, limit: u64| {
-        result.status = CaseStatus::Refused;
-        result.diagnostic = Some(format!(
+        result.stop(CaseStatus::Refused, Code::MemoryLimit, format!(
             "needs an estimated {} ({nodes} nodes, {points} material points), more than the limit of {}; coarsen `finest`, narrow `refine_within`, or raise `--max-memory`",
             format_bytes(bytes),
             format_bytes(limit)
@@ -129,15 +134,14 @@ pub fn run_case(case: &CompiledCase, axes: &[Axis], settings: &RunSettings) -> C
     let counts = match estimate_counts(plan) {
         Ok(c) => c,
         Err(err) => {
-            result.status = CaseStatus::Failed;
-            result.diagnostic = Some(format!(
+            result.stop(CaseStatus::Refused, Code::Discretization, format!(
                 "cannot sample the body: {err}; check the resolution (finest, coarsest, refine_within) against the domain size"
             ));
             return result;
         }
     };
     let bytes = crate::kernel::estimated_run_bytes(&counts, &BuildOptions::for_plan(plan));
-    result.estimated_memory_bytes = result.estimated_memory_bytes.max(bytes);
+    result.estimated_memory_bytes = Some(result.estimated_memory_bytes.unwrap_or(0).max(bytes));
     if let Some(limit) = settings.memory_limit_bytes {
         if bytes > limit {
             let (n, p) = (counts.nodes as u64, counts.material_points as u64);
@@ -157,8 +161,14 @@ pub fn run_case(case: &CompiledCase, axes: &[Axis], settings: &RunSettings) -> C
     let results = match outcome {
         Ok(Ok(r)) => r,
         Ok(Err(err)) => {
-            result.status = CaseStatus::Failed;
-            result.diagnostic = Some(format!("{err}; {}", err.help()));
+            let code = kernel_code(&err);
+            // A plan the kernel refuses at its entry never ran: refused, like the compiler's.
+            let status = if code == Code::Numerical {
+                CaseStatus::Failed
+            } else {
+                CaseStatus::Refused
+            };
+            result.stop(status, code, format!("{err}; {}", err.help()));
             return result;
         }
         Err(panic) => {
@@ -167,19 +177,23 @@ pub fn run_case(case: &CompiledCase, axes: &[Axis], settings: &RunSettings) -> C
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_default();
-            result.status = CaseStatus::Failed;
-            result.diagnostic = Some(format!("the kernel panicked (a bug; report it): {what}"));
+            // A bug; there is no code of its own, and it stops the run like a numerical failure.
+            let why = format!("the kernel panicked (a bug; report it): {what}");
+            result.stop(CaseStatus::Failed, Code::Numerical, why);
             return result;
         }
     };
     let summary = Summary::new(plan, &results, result.wall_time_s);
     let bad = summary.non_finite_fields();
     if !bad.is_empty() {
-        result.status = CaseStatus::Failed;
-        result.diagnostic = Some(format!(
-            "the run produced non-finite values in {}; rerun with smaller steps",
-            bad.join(", ")
-        ));
+        result.stop(
+            CaseStatus::Failed,
+            Code::Numerical,
+            format!(
+                "the run produced non-finite values in {}; rerun with smaller steps",
+                bad.join(", ")
+            ),
+        );
         return result;
     }
     result.nodes = Some(summary.counts.nodes);
