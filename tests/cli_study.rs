@@ -2,8 +2,10 @@
 //! recipe's 20 um the finest, coarsest 40 um; about 5 s on one thread) whose melt-pool errors
 //! against the analytic reference must fall from level to level; the JSON document's shape;
 //! the files in `--out` (the PNG decoded); a recipe without a reference measured against its
-//! finest level; bad settings and memory refusal exit 1 before anything runs; the levels'
-//! plans scale what `--vary` and `--band` say.
+//! finest level; bad settings exit 1 before anything runs; levels refused for memory or a
+//! spacing coarser than the spot, and a level that fails, are recorded with their codes, the
+//! ladder runs the consecutive levels that can, and the exit code is the worst level's; the
+//! levels' plans scale what `--vary` and `--band` say.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -128,7 +130,12 @@ fn eagar_tsai_errors_fall_with_refinement_and_the_files_are_written() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 4, "{csv}");
     assert!(lines[0].starts_with("level,spacing_m,"), "{}", lines[0]);
-    assert!(lines[0].contains("error_length") && lines[0].ends_with("max_error"));
+    assert!(lines[0].contains("error_length"), "{}", lines[0]);
+    assert!(lines[0].ends_with(",max_error,status,code,diagnostic"));
+    assert!(lines[1..].iter().all(|l| l.ends_with(",ok,,")), "{csv}");
+    assert!(levels
+        .iter()
+        .all(|l| l["status"] == "ok" && l["code"].is_null()));
     let (width, height) = png_size(&out_dir.join("error-vs-time.png"));
     assert_eq!((width, height), (1200, 760));
     std::fs::remove_dir_all(&out_dir).unwrap();
@@ -282,11 +289,207 @@ fn bad_levels_and_memory_refusal_exit_1_before_running() {
         ])
         .output()
         .unwrap();
+    // Every level over the limit: each refused with its estimate, before anything runs.
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("nothing was run"), "{stderr}");
     assert!(!stderr.contains("level 1/3"), "no level ran: {stderr}");
-    assert!(out.stdout.is_empty());
+    for k in 0..3 {
+        assert!(
+            stderr.contains(&format!("error[amr::memory_limit]: level {k} (finest ")),
+            "{stderr}"
+        );
+    }
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        table.matches("REFUSED (amr::memory_limit)").count(),
+        3,
+        "{table}"
+    );
+    assert!(table.contains("no level ran"), "{table}");
+}
+
+/// The CSV rows of a study as maps from column to cell (only the last column is quoted).
+fn csv_rows(csv: &str) -> Vec<std::collections::HashMap<String, String>> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|line| {
+            let (cells, last) = match line.find(",\"") {
+                Some(k) => (&line[..k], line[k + 2..line.len() - 1].to_string()),
+                None => {
+                    let k = line.rfind(',').unwrap();
+                    (&line[..k], line[k + 1..].to_string())
+                }
+            };
+            let mut cells: Vec<String> = cells.split(',').map(String::from).collect();
+            cells.push(last);
+            assert_eq!(cells.len(), header.len(), "{line}");
+            header.iter().map(|h| h.to_string()).zip(cells).collect()
+        })
+        .collect()
+}
+
+fn study(args: &[&str]) -> std::process::Output {
+    hotm()
+        .args(["study", "convergence"])
+        .args(args)
+        .args(["--threads", "1"])
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn the_finest_level_over_the_limit_is_refused_and_the_coarser_ones_run() {
+    // finest 28 um, one level finer: 39.6, 28 and 19.8 um, estimated 28, 37 and 65 MB.
+    let dir = temp_dir("limit");
+    let out = study(&[
+        "recipes/verify/eagar-tsai.amr",
+        "--set",
+        "finest=28um",
+        "--finer",
+        "1",
+        "--max-memory",
+        "50MB",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("error[amr::memory_limit]: level 2 (finest 19.8 um) REFUSED: estimated"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("level 2/3:") && !stderr.contains("level 3/3:"));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let levels = doc["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 3);
+    assert_eq!(levels[2]["level"], 2);
+    assert_eq!(levels[2]["status"], "refused");
+    assert_eq!(levels[2]["code"], "amr::memory_limit");
+    assert!(levels[2]["diagnostic"]
+        .as_str()
+        .unwrap()
+        .contains("more than the limit of 50.0 MB"));
+    assert!((f(&levels[2]["spacing_m"]) - 28e-6 / 2f64.sqrt()).abs() < 1e-12);
+    assert!(levels[2].get("metrics").is_none());
+    // The two that ran are the study of those two levels alone: same plans, same numbers.
+    let alone = study(&[
+        "recipes/verify/eagar-tsai.amr",
+        "--set",
+        "finest=28um",
+        "--levels",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(alone.status.code(), Some(0));
+    let alone: serde_json::Value = serde_json::from_slice(&alone.stdout).unwrap();
+    for k in 0..2 {
+        assert_eq!(levels[k]["status"], "ok");
+        for key in ["metrics", "errors", "counts", "max_error", "spacing_m"] {
+            assert_eq!(levels[k][key], alone["levels"][k][key], "level {k} {key}");
+        }
+    }
+    assert_eq!(doc["reference"], alone["reference"]);
+    assert_eq!(doc["observed_order"], alone["observed_order"]);
+    let rows = csv_rows(&std::fs::read_to_string(dir.join("convergence.csv")).unwrap());
+    assert_eq!(rows.len(), 3);
+    assert_eq!(rows[0]["status"], "ok");
+    assert_eq!(rows[1]["code"], "");
+    assert_eq!(rows[2]["level"], "2");
+    assert_eq!(rows[2]["status"], "refused");
+    assert_eq!(rows[2]["code"], "amr::memory_limit");
+    assert_eq!(rows[2]["nodes"], "");
+    assert_eq!(rows[2]["max_error"], "");
+    assert!(rows[2]["diagnostic"].contains("estimated"));
+    assert!(dir.join("error-vs-time.png").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_coarse_level_too_coarse_for_the_spot_moves_the_ladder_up() {
+    // Ratio 2 from 40 um: 320 and 160 um are coarser than the 85 um spot
+    // (`amr::coarse_resolution`); 80 and 40 um run.
+    let out = study(&[
+        "recipes/verify/eagar-tsai.amr",
+        "--set",
+        "finest=40um",
+        "--levels",
+        "4",
+        "--ratio",
+        "2",
+        "--json",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let levels = doc["levels"].as_array().unwrap();
+    let status: Vec<(&str, &serde_json::Value)> = levels
+        .iter()
+        .map(|l| (l["status"].as_str().unwrap(), &l["code"]))
+        .collect();
+    let coarse = serde_json::Value::from("amr::coarse_resolution");
+    let none = serde_json::Value::Null;
+    assert_eq!(
+        status,
+        [
+            ("refused", &coarse),
+            ("refused", &coarse),
+            ("ok", &none),
+            ("ok", &none)
+        ]
+    );
+    // The errors are of the two levels that ran, against the analytic reference.
+    assert_eq!(doc["reference"]["kind"], "eagar_tsai");
+    assert!(levels[2]["errors"]["length"].is_number());
+    assert!(doc["observed_order"]["length"].is_number());
+}
+
+#[test]
+fn a_level_that_fails_stops_the_refinement_and_the_study_exits_3() {
+    // The 20 um spot at 1 kW passes twice the boiling point at the coarse level already.
+    let dir = temp_dir("fails");
+    let out = study(&[
+        "recipes/stress/high-power.amr",
+        "--levels",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains(
+            "error[kernel::numerical]: level 0 (finest 7.1 um) FAILED: temperature reached"
+        ),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("level 2/2:"), "{stderr}");
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("FAILED (kernel::numerical)"), "{table}");
+    assert!(table.contains("skipped"), "{table}");
+    let rows = csv_rows(&std::fs::read_to_string(dir.join("convergence.csv")).unwrap());
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["status"], "failed");
+    assert_eq!(rows[0]["code"], "kernel::numerical");
+    assert!(rows[0]["diagnostic"].contains("boiling point"));
+    assert_eq!(rows[1]["status"], "skipped");
+    assert_eq!(rows[1]["code"], "");
+    assert!(rows[1]["diagnostic"].contains("finer than level 0, which failed"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("convergence.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["levels"][0]["status"], "failed");
+    assert_eq!(json["levels"][1]["status"], "skipped");
+    assert!(json["levels"][1]["code"].is_null());
+    // Nothing to draw.
+    assert!(!dir.join("error-vs-time.png").exists());
+    assert!(
+        stderr.contains("error-vs-time.png is not written"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The levels scale what `vary` and `band` say, and nothing else, on the compiled plan.

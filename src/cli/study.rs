@@ -1,21 +1,22 @@
 //! `hotm study convergence`: compile a recipe once (or read a plan JSON), make its refinement
-//! levels (`study::convergence`), refuse the study before running anything when a level's
-//! memory estimate exceeds the limit, run the levels coarsest first with a progress line each
-//! on stderr, then print the table (or the JSON document) and, with `--out`, write
-//! `convergence.json`, `convergence.csv` and `error-vs-time.png` atomically.
+//! levels (`study::convergence`), check every level before running anything (a level refused
+//! for its plan, body or memory estimate is reported at once and the ladder stops refining
+//! below it), run the levels coarsest first with a progress line each on stderr (a level that
+//! fails ends the refinement there), then print the table (or the JSON document) and, with
+//! `--out`, write `convergence.json`, `convergence.csv` and `error-vs-time.png` atomically.
+//! The study exits with the worst code of its refused and failed levels.
 
 use super::args::{RecipeInput, ResourceLimits, ResultOutput};
 use super::load::load_plan;
 use super::output_folder::OutputFolder;
-use super::report::{self, kernel_error, Outcome, Problem};
+use super::report::{self, Failed, Outcome, Problem};
 use clap::{Args, Subcommand, ValueEnum};
-use hotm::compile::memory;
 use hotm::output::atomic::write_atomic;
 use hotm::output::convergence_png::{draw_error_vs_time, Series, PALETTE};
 use hotm::output::picture::Rgb;
 use hotm::study::convergence::{
-    analytic_reference, estimate_level, levels, run_level, value, Band, Metric, ReferenceSource,
-    Settings, Study, StudyError, Vary,
+    analytic_reference, ladder, levels, run_level, skipped_after, stopped_run, value, Band,
+    LevelStatus, Metric, ReferenceSource, Settings, StoppedLevel, Study, StudyError, Vary,
 };
 use hotm::Code;
 use std::path::Path;
@@ -117,13 +118,27 @@ fn study_problem(code: Code, e: &StudyError) -> Problem {
     Problem::new(code, e.to_string()).help(e.help())
 }
 
-/// The code of a level's failed run: the kernel's failure, numerical or a plan it cannot run.
-fn run_code(e: &StudyError) -> Code {
-    match e {
-        StudyError::Kernel { source, .. } => kernel_error(source).code,
-        StudyError::Settings { .. } => Code::StudySettings,
-        StudyError::Estimate { .. } => Code::Discretization,
-        StudyError::Reference(_) => Code::StudyReference,
+/// `REFUSED`, `FAILED` or `skipped`, as the table and stderr say it.
+fn status_word(status: LevelStatus) -> &'static str {
+    match status {
+        LevelStatus::Ok => "ok",
+        LevelStatus::Refused => "REFUSED",
+        LevelStatus::Failed => "FAILED",
+        LevelStatus::Skipped => "skipped",
+    }
+}
+
+/// Print a level that was refused or failed as an error with its code.
+fn report_stop(stop: &StoppedLevel) {
+    if let Some(code) = stop.code {
+        let text = format!(
+            "level {} (finest {:.1} um) {}: {}",
+            stop.index,
+            stop.spacing_m * 1e6,
+            status_word(stop.status),
+            stop.diagnostic
+        );
+        eprint!("{}", Problem::new(code, text).text());
     }
 }
 
@@ -138,41 +153,32 @@ fn convergence(args: &ConvergenceArgs, color: bool) -> Outcome {
         levels(&base, &settings).map_err(|e| study_problem(Code::StudySettings, &e).report())?;
     let analytic =
         analytic_reference(&base).map_err(|e| study_problem(Code::StudyReference, &e).report())?;
-    // Every level is estimated before any runs: a study that cannot finish is refused at
-    // once, not after an hour of coarse levels.
-    let mut too_big = Vec::new();
-    for level in &level_plans {
-        let e = estimate_level(level, limit)
-            .map_err(|e| study_problem(Code::Discretization, &e).report())?;
-        if let Some(l) = limit.filter(|&l| e.memory_bytes > l) {
-            too_big.push(format!(
-                "level {} (finest {:.1} um): estimated {} ({} nodes, {} material points), limit {}",
-                level.index,
-                level.plan.resolution.finest_m * 1e6,
-                memory::format_bytes(e.memory_bytes),
-                e.nodes,
-                e.material_points,
-                memory::format_bytes(l)
-            ));
-        }
+    eprintln!(
+        "study convergence of {} ({}): {} levels, {} refined by {:.3} per level, {} run{} each",
+        base.scene,
+        file.display(),
+        level_plans.len(),
+        vary_name(settings.vary),
+        settings.ratio,
+        settings.repeat,
+        if settings.repeat == 1 { "" } else { "s" }
+    );
+    // Every level is checked before any runs (its plan, its body, its memory estimate): a
+    // refused level is reported at once, not after an hour of coarse levels, and the ladder
+    // stops refining below it.
+    let ladder = ladder(&level_plans, limit);
+    for stop in &ladder.stopped {
+        report_stop(stop);
     }
-    if !too_big.is_empty() {
-        let mut problem = Problem::new(
-            Code::MemoryLimit,
-            format!(
-                "{} of {} levels would not fit in memory; nothing was run",
-                too_big.len(),
-                level_plans.len()
-            ),
+    let n = level_plans.len();
+    if ladder.run.is_empty() {
+        eprintln!("note: fewer than two of the {n} levels can run; nothing was run");
+    } else if ladder.run.len() < n {
+        eprintln!(
+            "note: running levels {} to {} of the {n}; the others are not run",
+            ladder.run.start,
+            ladder.run.end - 1
         );
-        for line in too_big {
-            problem = problem.note(line);
-        }
-        return Err(problem
-            .help(
-                "use fewer finer levels (`--finer`), a smaller `--ratio`, or raise `--max-memory`",
-            )
-            .report());
     }
     // The output folder before the levels run: one that cannot be written is refused now.
     let folder = match &args.output.out {
@@ -182,19 +188,9 @@ fn convergence(args: &ConvergenceArgs, color: bool) -> Outcome {
         None => None,
     };
     let pool = args.limits.thread_pool()?;
-    let n = level_plans.len();
-    eprintln!(
-        "study convergence of {} ({}): {} levels, {} refined by {:.3} per level, {} run{} each",
-        base.scene,
-        file.display(),
-        n,
-        vary_name(settings.vary),
-        settings.ratio,
-        settings.repeat,
-        if settings.repeat == 1 { "" } else { "s" }
-    );
     let mut runs = Vec::with_capacity(n);
-    for level in &level_plans {
+    let mut stopped = ladder.stopped;
+    for level in &level_plans[ladder.run.clone()] {
         eprint!(
             "level {}/{}: finest {:.1} um, band {:.1} um, travel {:.3} radii ... ",
             level.index + 1,
@@ -203,32 +199,41 @@ fn convergence(args: &ConvergenceArgs, color: bool) -> Outcome {
             level.plan.resolution.refine_within_m * 1e6,
             level.plan.time.max_travel_per_step_radii
         );
-        let run = pool
-            .install(|| run_level(level, settings.repeat))
-            .map_err(|e| {
+        match pool.install(|| run_level(level, settings.repeat)) {
+            Ok(run) => {
+                eprintln!(
+                    "{:.2} s, {} nodes, {} steps",
+                    run.wall_time_s, run.counts.nodes, run.counts.steps
+                );
+                runs.push(run);
+            }
+            Err(e) => {
                 eprintln!();
-                study_problem(run_code(&e), &e).report()
-            })?;
-        eprintln!(
-            "{:.2} s, {} nodes, {} steps",
-            run.wall_time_s, run.counts.nodes, run.counts.steps
-        );
-        runs.push(run);
+                let stop = stopped_run(level, &e);
+                report_stop(&stop);
+                stopped.push(stop);
+                stopped.extend(skipped_after(&level_plans, level.index, &ladder.run));
+                break;
+            }
+        }
     }
-    let study = Study::new(&base, settings, runs, analytic.as_ref());
+    stopped.sort_by_key(|s| s.index);
+    let study = Study::new(&base, settings, runs, stopped, analytic.as_ref());
     let document = study.to_json();
     let json_text = serde_json::to_string_pretty(&document)
         .map_err(|e| Problem::new(Code::WriteFile, format!("cannot write JSON: {e}")).report())?;
     if let Some(out) = &args.output.out {
-        write_outputs(&study, &json_text, file, out)
+        let written = write_outputs(&study, &json_text, file, out)
             .map_err(|e| Problem::new(Code::WriteFile, e).report())?;
         if let Some(folder) = folder {
             folder.finish()?;
         }
         eprintln!(
             "wrote {}",
-            ["convergence.json", "convergence.csv", "error-vs-time.png"]
+            written
+                .iter()
                 .map(|f| out.join(f).display().to_string())
+                .collect::<Vec<_>>()
                 .join(", ")
         );
     }
@@ -237,22 +242,42 @@ fn convergence(args: &ConvergenceArgs, color: bool) -> Outcome {
     } else {
         report::print_stdout(&table(&study, file))?;
     }
-    Ok(())
+    // Each stopped level's error is printed above; the study ends with the worst of them.
+    match study.codes().map(Failed).reduce(Failed::worse) {
+        Some(failed) => Err(failed),
+        None => Ok(()),
+    }
 }
 
-fn write_outputs(study: &Study, json_text: &str, file: &Path, out: &Path) -> Result<(), String> {
+/// Write the files; the names written. The picture is left out, with a note, when no level
+/// has an error to draw (fewer than two levels ran against the finest level).
+fn write_outputs(
+    study: &Study,
+    json_text: &str,
+    file: &Path,
+    out: &Path,
+) -> Result<Vec<&'static str>, String> {
+    let mut written = Vec::new();
     for (name, bytes) in [
         ("convergence.json", json_text.as_bytes()),
         ("convergence.csv", study.to_csv().as_bytes()),
     ] {
         write_atomic(&out.join(name), bytes)
             .map_err(|e| format!("cannot write {}: {e}", out.join(name).display()))?;
+        written.push(name);
     }
-    let canvas = draw_error_vs_time(&series(study), &title(study), &subtitle(study, file))
+    let series = series(study);
+    if series.iter().all(|s| s.points.is_empty()) {
+        eprintln!("note: no level has an error to draw; error-vs-time.png is not written");
+        return Ok(written);
+    }
+    let canvas = draw_error_vs_time(&series, &title(study), &subtitle(study, file))
         .map_err(|e| format!("cannot draw error-vs-time.png: {e}"))?;
     canvas
         .write_png(&out.join("error-vs-time.png"))
-        .map_err(|e| e.to_string())
+        .map_err(|e| e.to_string())?;
+    written.push("error-vs-time.png");
+    Ok(written)
 }
 
 /// The largest error of each level as a wide pale band under one line per metric, in %.
@@ -367,7 +392,27 @@ fn table(study: &Study, file: &Path) -> String {
         "", "um", "um", "radii", "us", "", "", "", "s"
     );
     let _ = writeln!(s);
+    let mut stopped = study.stopped.iter().peekable();
+    let stopped_row = |s: &mut String, stop: &StoppedLevel| {
+        let status = match stop.code {
+            Some(code) => format!("{} ({code})", status_word(stop.status)),
+            None => status_word(stop.status).to_string(),
+        };
+        let _ = writeln!(
+            s,
+            "{:>5} {:>8.2} {:>8.2} {:>7.3} {:>9} {status}",
+            stop.index,
+            stop.spacing_m * 1e6,
+            stop.refine_within_m * 1e6,
+            stop.max_travel_per_step_radii,
+            stop.step_s
+                .map_or("-".to_string(), |dt| format!("{:.2}", dt * 1e6)),
+        );
+    };
     for (k, r) in study.runs.iter().enumerate() {
+        while let Some(stop) = stopped.next_if(|stop| stop.index < r.index) {
+            stopped_row(&mut s, stop);
+        }
         let _ = write!(
             s,
             "{:>5} {:>8.2} {:>8.2} {:>7.3} {:>9.2} {:>8} {:>9} {:>6} {:>8.2}",
@@ -391,6 +436,21 @@ fn table(study: &Study, file: &Path) -> String {
         let max =
             study.analysis.max_error[k].map_or("-".to_string(), |e| format!("{:.2}", 100.0 * e));
         let _ = writeln!(s, " {max:>9}");
+    }
+    for stop in stopped {
+        stopped_row(&mut s, stop);
+    }
+    if study.runs.is_empty() {
+        let _ = writeln!(s, "no level ran (the reasons are on stderr)");
+        return s;
+    }
+    if !study.stopped.is_empty() {
+        let _ = writeln!(
+            s,
+            "{} of {} levels ran; the references, errors and orders are of those (the reasons are on stderr)",
+            study.runs.len(),
+            study.runs.len() + study.stopped.len()
+        );
     }
     let _ = writeln!(s, "reference:");
     for r in &study.analysis.references {

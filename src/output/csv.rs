@@ -287,6 +287,15 @@ pub fn push_number(text: &mut String, value: f64) {
     }
 }
 
+/// A free-text CSV field, quoted when it holds a comma, quote or line break (quotes doubled).
+pub fn text_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
 fn check_positions(
     positions_m: &[DVec3],
     recorder: &SolidificationRecorder,

@@ -41,6 +41,16 @@ pub fn analyse(
     initial_temperature_k: f64,
 ) -> Analysis {
     let n = runs.len();
+    if n == 0 {
+        // No level ran: nothing to compare.
+        return Analysis {
+            references: Vec::new(),
+            errors: Vec::new(),
+            max_error: Vec::new(),
+            orders_from_previous: Vec::new(),
+            observed_order: Vec::new(),
+        };
+    }
     let ln_ratio = ratio.ln();
     // Metrics every level measured.
     let metrics: Vec<Metric> = Metric::ALL

@@ -2,7 +2,9 @@
 //! level's wall time, counts and output metrics, and each metric's error against a reference.
 //!
 //! One job per file: `settings.rs` (how the levels are made, and their checks), `levels.rs`
-//! (the refinement ladder: each level's plan and its size estimate), `run.rs` (one level run
+//! (the refinement ladder: each level's plan and its size estimate), `ladder.rs` (which
+//! levels run: each checked before anything runs, the consecutive ones that pass; the levels
+//! refused, failed or skipped, each with its code), `run.rs` (one level run
 //! on the kernel, its wall time, counts and metrics), `metrics.rs` (the measured metrics),
 //! `reference.rs` (the analytic reference and Richardson extrapolation), `analysis.rs`
 //! (errors against the references and the observed orders), `report.rs` (the finished study:
@@ -12,6 +14,7 @@
 
 mod analysis;
 mod error;
+mod ladder;
 mod levels;
 mod metrics;
 mod reference;
@@ -21,6 +24,9 @@ mod settings;
 
 pub use analysis::{analyse, Analysis};
 pub use error::StudyError;
+pub use ladder::{
+    check_level, ladder, skipped_after, stopped_run, Ladder, LevelStatus, StoppedLevel,
+};
 pub use levels::{estimate_level, levels, nominal_step_s, Level, LevelEstimate};
 pub use metrics::{metrics_of, Metric, Metrics};
 pub use reference::{

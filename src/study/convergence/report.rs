@@ -1,11 +1,15 @@
-//! A finished study: its levels' runs with their analysis, as the JSON document, the CSV and
-//! the error-against-wall-time series the picture draws.
+//! A finished study: its levels' runs with their analysis, and the levels that did not run to
+//! the end with why, as the JSON document, the CSV and the error-against-wall-time series the
+//! picture draws.
 
 use super::analysis::{analyse, error_of, Analysis};
+use super::ladder::{LevelStatus, StoppedLevel};
 use super::metrics::{get, Metric, Metrics};
 use super::reference::ReferenceSource;
 use super::run::LevelRun;
 use super::settings::Settings;
+use crate::diagnostic::Code;
+use crate::output::csv::text_field;
 use crate::plan::Plan;
 
 /// A finished study.
@@ -13,19 +17,25 @@ use crate::plan::Plan;
 pub struct Study {
     pub scene: String,
     pub settings: Settings,
+    /// The levels that ran, coarsest first: consecutive levels of the ladder.
     pub runs: Vec<LevelRun>,
+    /// The levels refused, failed or skipped, in level order.
+    pub stopped: Vec<StoppedLevel>,
+    /// Of the levels that ran.
     pub analysis: Analysis,
     /// Whether the plan names an analytic reference (then errors are against it).
     pub analytic: bool,
 }
 
 impl Study {
-    /// Analyse finished runs; `analytic` from [`analytic_reference`] (computed before the
-    /// runs, so a reference that cannot be computed stops the study before it costs anything).
+    /// Analyse finished runs (the levels that did not run to the end in `stopped`);
+    /// `analytic` from [`analytic_reference`] (computed before the runs, so a reference that
+    /// cannot be computed stops the study before it costs anything).
     pub fn new(
         base: &Plan,
         settings: Settings,
         runs: Vec<LevelRun>,
+        stopped: Vec<StoppedLevel>,
         analytic: Option<&Metrics>,
     ) -> Study {
         let analysis = analyse(
@@ -38,13 +48,21 @@ impl Study {
             scene: base.scene.clone(),
             settings,
             runs,
+            stopped,
             analysis,
             analytic: analytic.is_some(),
         }
     }
 
-    /// The JSON document: `levels` (each with `spacing_m`, `step_s`, `wall_time_s`,
-    /// `metrics`, `errors`, `max_error`, counts and orders), `observed_order`, `reference`.
+    /// The codes of the levels that were refused or failed, in level order (none when every
+    /// level ran); the command's exit code is that of the worst.
+    pub fn codes(&self) -> impl Iterator<Item = Code> + '_ {
+        self.stopped.iter().filter_map(|s| s.code)
+    }
+
+    /// The JSON document: `levels` in level order (each with `status`, `code`, `diagnostic`,
+    /// `spacing_m`, `step_s`; a level that ran also `wall_time_s`, `metrics`, `errors`,
+    /// `max_error`, counts and orders), `observed_order`, `reference`.
     pub fn to_json(&self) -> serde_json::Value {
         use serde_json::{json, Map, Value};
         let num = |x: Option<f64>| x.filter(|v| v.is_finite()).map_or(Value::Null, Value::from);
@@ -66,6 +84,9 @@ impl Study {
                 }
                 json!({
                     "level": r.index,
+                    "status": LevelStatus::Ok,
+                    "code": Value::Null,
+                    "diagnostic": Value::Null,
                     "spacing_m": r.spacing_m,
                     "refine_within_m": r.refine_within_m,
                     "max_travel_per_step_radii": r.max_travel_per_step_radii,
@@ -82,6 +103,26 @@ impl Study {
                 })
             })
             .collect();
+        let mut levels = levels;
+        for stop in &self.stopped {
+            let at = levels
+                .iter()
+                .position(|l| l["level"].as_u64().is_some_and(|k| k as usize > stop.index))
+                .unwrap_or(levels.len());
+            levels.insert(
+                at,
+                json!({
+                    "level": stop.index,
+                    "status": stop.status,
+                    "code": stop.code.map(|c| c.as_str()),
+                    "diagnostic": stop.diagnostic,
+                    "spacing_m": stop.spacing_m,
+                    "refine_within_m": stop.refine_within_m,
+                    "max_travel_per_step_radii": stop.max_travel_per_step_radii,
+                    "step_s": num(stop.step_s),
+                }),
+            );
+        }
         let mut reference = Map::new();
         for r in &self.analysis.references {
             reference.insert(
@@ -135,9 +176,30 @@ impl Study {
         for m in &metrics {
             let _ = write!(s, ",{},error_{}", m.key(), m.name());
         }
-        s.push_str(",max_error\n");
+        s.push_str(",max_error,status,code,diagnostic\n");
         let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
+        let mut stopped = self.stopped.iter().peekable();
+        // A level that did not run: what it would have refined to, empty measurements, why.
+        let stopped_row = |s: &mut String, stop: &StoppedLevel| {
+            let mut cells = vec![
+                stop.index.to_string(),
+                format!("{:e}", stop.spacing_m),
+                format!("{:e}", stop.refine_within_m),
+                stop.max_travel_per_step_radii.to_string(),
+                opt(stop.step_s),
+            ];
+            // mean_step_s, wall_time_s, nodes, material_points, steps, the metrics and their
+            // errors, max_error.
+            cells.extend(std::iter::repeat_n(String::new(), 6 + 2 * metrics.len()));
+            cells.push(stop.status.as_str().into());
+            cells.push(stop.code.map_or("", |c| c.as_str()).into());
+            cells.push(text_field(&stop.diagnostic));
+            let _ = writeln!(s, "{}", cells.join(","));
+        };
         for (k, r) in self.runs.iter().enumerate() {
+            while let Some(stop) = stopped.next_if(|stop| stop.index < r.index) {
+                stopped_row(&mut s, stop);
+            }
             let _ = write!(
                 s,
                 "{},{:e},{:e},{},{:e},{:e},{:.4},{},{},{}",
@@ -160,7 +222,10 @@ impl Study {
                     opt(error_of(&self.analysis.errors[k], *m))
                 );
             }
-            let _ = writeln!(s, ",{}", opt(self.analysis.max_error[k]));
+            let _ = writeln!(s, ",{},ok,,", opt(self.analysis.max_error[k]));
+        }
+        for stop in stopped {
+            stopped_row(&mut s, stop);
         }
         s
     }

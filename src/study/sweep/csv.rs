@@ -5,6 +5,7 @@ use super::axes::Axis;
 use super::compiled::CompiledCase;
 use super::regime::RegimeFlags;
 use super::results::{CaseResult, CaseStatus};
+use crate::output::csv::text_field as csv_field;
 
 /// `sweep.csv`: one row per case, SI units in the column names, empty cells for absent values.
 pub fn to_csv(axes: &[Axis], results: &[CaseResult]) -> String {
@@ -54,15 +55,6 @@ pub fn to_csv(axes: &[Axis], results: &[CaseResult]) -> String {
         );
     }
     s
-}
-
-/// A CSV field, quoted when it holds a comma, quote or line break.
-fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_string()
-    }
 }
 
 /// `cases.csv` of `--emit-plans`: plan file, varied values (SI) and the compiler's memory
