@@ -290,6 +290,30 @@ fn cases_over_the_memory_limit_are_refused_before_running() {
         );
         assert!(c["depth_m"].is_null());
     }
+    // One case over the limit (20 um, an estimated 65 MB), one under it (40 um, 28 MB): the
+    // second runs.
+    let out = sweep(&[
+        RECIPE,
+        "--vary",
+        "finest=20um..40um:2",
+        "--max-memory",
+        "50MB",
+        "--json",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("error[amr::memory_limit]: case 0 (finest=20 µm) REFUSED"),
+        "{stderr}"
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cases = json["cases"].as_array().unwrap();
+    assert_eq!(cases[0]["status"], "refused");
+    assert_eq!(cases[0]["code"], "amr::memory_limit");
+    assert!(cases[0]["estimated_memory_bytes"].as_u64().unwrap() > 50_000_000);
+    assert_eq!(cases[1]["status"], "ok", "{}", cases[1]);
+    assert!(cases[1]["code"].is_null());
+    assert!(num(&cases[1], "depth_m") > 0.0);
 }
 
 #[test]
