@@ -99,27 +99,43 @@ pub struct Compiled {
 }
 
 /// Everything short of running: load, check, and compile every scene (scan expansion,
-/// physics, estimates). The returned diagnostics are all that was found.
+/// physics, estimates, and the run's size against the limits `hotm run` applies by default,
+/// `compile::Limits::machine()`, memory included). The returned diagnostics are all that was
+/// found.
 pub fn check(
     world: &dyn World,
     path: impl AsRef<Path>,
     overrides: &[Override],
 ) -> Result<Checked, LoadError> {
+    check_with(world, path, overrides, &compile::Limits::machine())
+}
+
+/// [`check`] with the run's size held to `limits` (the command line's `--max-memory`,
+/// `--max-steps` and `--max-disk`).
+pub fn check_with(
+    world: &dyn World,
+    path: impl AsRef<Path>,
+    overrides: &[Override],
+    limits: &compile::Limits,
+) -> Result<Checked, LoadError> {
     let loaded = load(world, path, overrides)?;
-    Ok(check_loaded(loaded))
+    Ok(check_loaded(loaded, limits))
 }
 
 /// [`check`] for a recipe held in memory.
 pub fn check_text(world: &dyn World, path: impl AsRef<Path>, text: &str) -> Checked {
-    check_loaded(load_text(world, path, text, &[]))
+    check_loaded(
+        load_text(world, path, text, &[]),
+        &compile::Limits::machine(),
+    )
 }
 
-fn check_loaded(loaded: Loaded) -> Checked {
+fn check_loaded(loaded: Loaded, limits: &compile::Limits) -> Checked {
     let mut diagnostics = loaded.diagnostics.clone();
     // Compiling a recipe with errors would mostly repeat them; compile only clean ones.
     if !diagnostic::has_errors(&diagnostics) {
         for scene in &loaded.recipe.scenes {
-            let (_, found) = compile::compile(&loaded.recipe, Some(&scene.name.value));
+            let (_, found) = compile::compile_with(&loaded.recipe, Some(&scene.name.value), limits);
             diagnostics.extend(found);
         }
     }

@@ -52,21 +52,33 @@ fn verification_recipe_summary_has_the_promised_fields() {
     std::fs::remove_dir_all(&out_dir).unwrap();
 }
 
+/// A finest spacing of 50 nm (14 octree levels below case A's 640 um) is refused for its
+/// memory; at 5 nm the 17 levels it needs are refused by the plan check (the kernel builds at
+/// most 15), with a span, before any estimate.
 #[test]
 fn absurd_resolution_is_refused_before_allocation() {
-    let text = std::fs::read_to_string("recipes/amb2018-02/case-a.amr")
-        .unwrap()
-        .replace("finest = 15 um", "finest = 5 nm");
-    let path = std::env::temp_dir().join(format!("hotm-5nm-{}.amr", std::process::id()));
-    std::fs::write(&path, text).unwrap();
-    let out = hotm().arg("run").arg(&path).output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(
-        stderr.contains("memory_limit") && stderr.contains("more than the limit"),
-        "{stderr}"
-    );
-    std::fs::remove_file(&path).unwrap();
+    for (finest, expected) in [
+        ("50 nm", ["memory_limit", "more than the limit"]),
+        ("5 nm", ["amr::out_of_range", "needs 17 octree levels"]),
+    ] {
+        let text = std::fs::read_to_string("recipes/amb2018-02/case-a.amr")
+            .unwrap()
+            .replace("finest = 15 um", &format!("finest = {finest}"));
+        let path = std::env::temp_dir().join(format!(
+            "hotm-{}-{}.amr",
+            finest.replace(' ', ""),
+            std::process::id()
+        ));
+        std::fs::write(&path, text).unwrap();
+        let out = hotm().arg("run").arg(&path).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(
+            expected.iter().all(|e| stderr.contains(e)),
+            "{finest}: {stderr}"
+        );
+        std::fs::remove_file(&path).unwrap();
+    }
 }
 
 #[test]

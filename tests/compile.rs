@@ -303,7 +303,9 @@ fn ornl_event_file_becomes_segments() {
     let events = "Mode X(mm) Y(mm) Z(mm) Power(W) Param\n1 -1 0 0 0 0\n0 1 0 0 200 500\n1 1 0.1 0 0 0.001\n0 -1 0.1 0 100 1000\n";
     let body = "  scan = ornl(\"path.txt\", unit = mm)\n  until = scan_end";
     let world = MemoryWorld::new().with_file("d/path.txt", events);
-    let loaded = hotm::load_text(&world, "d/t.amr", &recipe(body, "2.5e5 J/kg"), &[]);
+    // The laser's power bounds the file's (`plan::validate`): 200 W for the 200 W line.
+    let text = recipe(body, "2.5e5 J/kg").replace("let power = 150 W", "let power = 200 W");
+    let loaded = hotm::load_text(&world, "d/t.amr", &text, &[]);
     let (plan, diagnostics) = hotm::compile(&loaded, None);
     let plan = plan.unwrap_or_else(|| panic!("{:?} {:?}", loaded.diagnostics, diagnostics));
     let s = &plan.scan.segments;

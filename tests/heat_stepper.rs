@@ -113,9 +113,10 @@ fn bad_plans_are_errors_not_panics() {
     ));
     let mut plan = common::eagar_tsai_plan(40e-6, 0.5);
     plan.materials[0].solid.conductivity_w_per_m_k.values[0] = -1.0;
+    // Refused by the plan check at the kernel's entry (before, by the material model).
     assert!(matches!(
         run(&plan, &common::fixture_options(), &mut NoObserver),
-        Err(KernelError::Material(_))
+        Err(KernelError::InvalidPlan { what, .. }) if what.contains("conductivity")
     ));
     let mut plan = common::eagar_tsai_plan(40e-6, 0.5);
     plan.time.fixed_step_s = Some(1e-15);

@@ -445,9 +445,14 @@ fn spacing_coarser_than_the_spot_is_refused_for_melt_pool_outputs() {
         "help: set `finest` to a fifth of the spot radius",
     ];
     let stderr = refused("coarse-spacing", &[], 1, &words);
-    // The recipe check's warning is shown as well.
+    // The refusal points at the recipe's `finest` and spot radius (the recipe check's warning,
+    // for thermal-only scenes, is not repeated).
     assert!(
-        stderr.contains("finest spacing is coarser than the spot radius"),
+        stderr.contains("finest = finest") && stderr.contains("╰── spot radius"),
+        "{stderr}"
+    );
+    assert!(
+        !stderr.contains("× finest spacing is coarser than the spot radius"),
         "{stderr}"
     );
     let checked = Command::new(env!("CARGO_BIN_EXE_hotm"))

@@ -32,6 +32,7 @@
 //! estimated, 1.83 GB used).
 
 use crate::plan::planar::segment_rectangle_distance;
+use crate::plan::root_grid::RootGrid;
 use crate::plan::{Domain, Estimate, Resolution, Segment};
 
 /// Bytes per material point assumed for the memory estimate.
@@ -168,28 +169,17 @@ fn band_model(
     (cells, cells + face_nodes)
 }
 
-/// The kernel's root grid (`kernel::points::octree::RootGrid::new`) for a box of these sides:
-/// the levels below the roots and the root cells per axis. Levels `L = round(log2(coarsest /
-/// finest))`, lowered while `finest 2^L` exceeds the thinnest side; per axis the fewest root
-/// cells whose edge is at most `finest 2^L` (`ceil`, with the kernel's round-off allowance), so
-/// no finest cell is coarser than `finest`. None beyond the kernel's 15 levels.
+/// The kernel's root grid (`plan::root_grid`, the arithmetic of
+/// `kernel::points::octree::RootGrid::new`) for a box of these sides: the levels below the
+/// roots and the root cells per axis, so no finest cell is coarser than `finest`. None where the
+/// kernel refuses the grid (more than 15 levels or 2^20 finest cells along an axis), which also
+/// keeps the lattice's integer arithmetic from overflowing.
 fn root_grid(side: [f64; 3], resolution: &Resolution) -> Option<(u32, [u64; 3])> {
-    let (finest, coarsest) = (resolution.finest_m, resolution.coarsest_m);
-    let mut levels = (coarsest / finest).log2().round().max(0.0) as i32;
-    let thinnest = side.iter().cloned().fold(f64::INFINITY, f64::min);
-    while levels > 0 && finest * f64::powi(2.0, levels) > thinnest {
-        levels -= 1;
-    }
-    if levels > 15 {
+    let grid = RootGrid::new(side, resolution.finest_m, resolution.coarsest_m)?;
+    if !grid.within_kernel_limits() {
         return None;
     }
-    let root_edge = finest * f64::powi(2.0, levels);
-    let n_roots = side.map(|s| {
-        (s / root_edge * (1.0 - ROOT_COUNT_ROUND_OFF))
-            .ceil()
-            .max(1.0) as u64
-    });
-    Some((levels as u32, n_roots))
+    Some((grid.levels, grid.roots.map(|n| n as u64)))
 }
 
 /// `finest^3` over the volume of the kernel's finest cell (at least 1): how many of the
@@ -206,10 +196,6 @@ fn finest_cell_volume_ratio(min: [f64; 3], max: [f64; 3], resolution: &Resolutio
         None => 1.0,
     }
 }
-
-/// Relative round-off allowed when counting root cells per axis: the kernel's
-/// `kernel::points::octree::ROUND_OFF` (the plan may not depend on the kernel, so it is repeated).
-const ROOT_COUNT_ROUND_OFF: f64 = 1e-9;
 
 /// Transition cells of the kernel's refinement rule (`kernel::points::DEFAULT_TRANSITION_CELLS`):
 /// a cell of spacing h is split while within `refine_within + TRANSITION_CELLS * h` of the path.
@@ -423,7 +409,8 @@ impl DistanceGrid {
             return None;
         }
         let total_length: f64 = on.iter().map(|s| s.length_m()).sum();
-        // Sample at half a cell, but never more than ~4 million samples in all.
+        // Sample at half a cell, but never more than ~4 million samples in all (and never
+        // more than that per segment, whatever a non-finite length makes of the total).
         let step = (0.5 * cx.min(cy)).max(total_length / 4.0e6);
         let mut seed = |p: [f64; 2]| {
             let i = ((p[0] - min[0]) / cx).floor();
@@ -441,7 +428,7 @@ impl DistanceGrid {
             }
         };
         for s in on {
-            let n = ((s.length_m() / step).ceil() as usize).max(1);
+            let n = ((s.length_m() / step).ceil().min(4.0e6) as usize).max(1);
             for t in 0..=n {
                 let w = t as f64 / n as f64;
                 seed([

@@ -1,6 +1,6 @@
 //! Memory limits: the default (80 % of the machine's memory, from /proc/meminfo), sizes as
 //! people write them (`16GB`, `800MiB`), and the refusal of a plan whose estimate exceeds the
-//! limit. Shared by `hotm plan` and `hotm run`.
+//! limit. Shared by `hotm plan`, `hotm run` and, through `compile::limits`, `hotm check`.
 
 use crate::diagnostic::{Code, Diagnostic};
 use crate::plan::Plan;
@@ -62,6 +62,7 @@ pub fn check_limit(plan: &Plan, limit_bytes: u64) -> Option<Diagnostic> {
             ),
         )
         .with_help("coarsen `finest`, narrow `refine_within`, or raise `--max-memory`")
+        .with_plan_fields(&["resolution.finest_m", "resolution.refine_within_m"])
     })
 }
 

@@ -17,16 +17,21 @@
 //! - hatching: angle 0, no rotation, jump speed = hatch speed, no dwells, one layer at z = 0.
 
 mod estimate;
+mod field_spans;
+pub mod limits;
 mod material;
 pub mod memory;
 pub mod physics;
+pub mod run_estimate;
 mod scan;
 
 pub use estimate::{
     estimate, matrix_entries_per_node, BYTES_PER_MATERIAL_POINT, BYTES_PER_MATRIX_ENTRY,
     BYTES_PER_NODE, DEFAULT_POINTS_PER_CELL_EDGE, FIXED_BYTES, KERNEL_DEFAULT_GAMMA,
 };
+pub use limits::{check_limits, Limits};
 pub use material::material;
+pub use run_estimate::{run_estimate, RunEstimate};
 pub use scan::{expected_segments, scan_spec};
 
 use crate::diagnostic::{did_you_mean_help, Code, Diagnostic};
@@ -44,14 +49,25 @@ pub const DEFAULT_MIN_STEP_S: f64 = 1e-12;
 pub const DEFAULT_MAX_TEMPERATURE_CHANGE_K: f64 = 500.0;
 
 /// Compile one scene of a checked recipe. `scene` names it; None takes the only scene.
-/// Returns the plan (None on errors) and the diagnostics found on the way.
+/// Returns the plan (None on errors) and the diagnostics found on the way. The run's size is
+/// held to the default [`Limits`] (time steps and disk; memory is the caller's).
 pub fn compile(recipe: &Recipe, scene: Option<&str>) -> (Option<Plan>, Vec<Diagnostic>) {
+    compile_with(recipe, scene, &Limits::default())
+}
+
+/// [`compile`] with the run's size held to `limits` (`Limits::machine()` for what `hotm run`
+/// refuses with its flags at their defaults).
+pub fn compile_with(
+    recipe: &Recipe,
+    scene: Option<&str>,
+    limits: &Limits,
+) -> (Option<Plan>, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
     let scene = match pick_scene(recipe, scene, &mut diagnostics) {
         Some(s) => s,
         None => return (None, diagnostics),
     };
-    let plan = compile_scene(recipe, scene, &mut diagnostics);
+    let plan = compile_scene(recipe, scene, limits, &mut diagnostics);
     (plan, diagnostics)
 }
 
@@ -111,7 +127,12 @@ fn pick_scene<'r>(
     }
 }
 
-fn compile_scene(recipe: &Recipe, scene: &Scene, out: &mut Vec<Diagnostic>) -> Option<Plan> {
+fn compile_scene(
+    recipe: &Recipe,
+    scene: &Scene,
+    limits: &Limits,
+    out: &mut Vec<Diagnostic>,
+) -> Option<Plan> {
     let source_material = recipe.materials.get(scene.domain.material)?;
     let plan_material = material(source_material)?;
     let d = &scene.domain;
@@ -356,8 +377,26 @@ fn compile_scene(recipe: &Recipe, scene: &Scene, out: &mut Vec<Diagnostic>) -> O
         reference: scene.reference.clone(),
         estimate,
     };
-    // The checks every plan passes, compiled or read from JSON, before the kernel sees it.
-    out.extend(validate(&plan));
+    // The checks every plan passes, compiled or read from JSON, before the kernel sees it,
+    // placed at the recipe values behind the plan fields they name. A missing mechanical
+    // property was reported above, at the material, by the recipe's stricter rule.
+    let spans = field_spans::for_scene(scene);
+    let compiler_found_missing = out.iter().any(|d| d.code == Code::MissingProperty);
+    for mut d in validate(&plan) {
+        if compiler_found_missing && d.code == Code::MissingProperty {
+            continue;
+        }
+        spans.place(&mut d);
+        out.push(d);
+    }
+    // A plan that would not fit the limits is refused like one the kernel cannot run; only
+    // a valid plan has sizes worth estimating.
+    if !out.iter().any(Diagnostic::is_error) {
+        for mut d in check_limits(&plan, limits) {
+            spans.place(&mut d);
+            out.push(d);
+        }
+    }
     if out.iter().any(Diagnostic::is_error) {
         return None;
     }

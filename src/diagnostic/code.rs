@@ -37,6 +37,8 @@ pub enum Code {
     EmptyRegion,
     HatchSpacing,
     ResolutionOrder,
+    /// A domain thinner than the resolution can sample (cells far wider than thick).
+    ThinDomain,
     MissingProperty,
     /// An output or condition needs an operator the recipe turned off.
     PhysicsConflict,
@@ -49,11 +51,17 @@ pub enum Code {
     SetUnknown,
     SetSyntax,
     MemoryLimit,
+    /// A run estimated to take more thermal time steps than the limit (`--max-steps`).
+    StepLimit,
+    /// Field snapshots estimated to take more disk than the limit (`--max-disk`).
+    DiskLimit,
     // Warnings.
     HighAbsorptivity,
     LargeSpot,
     CoarseResolution,
     ScanOutsideDomain,
+    /// A hatching of several layers: no material is added between them (no powder model).
+    LayersAddNoMaterial,
 }
 
 impl Code {
@@ -88,6 +96,7 @@ impl Code {
         Code::EmptyRegion,
         Code::HatchSpacing,
         Code::ResolutionOrder,
+        Code::ThinDomain,
         Code::MissingProperty,
         Code::PhysicsConflict,
         Code::ScanExpansion,
@@ -96,10 +105,13 @@ impl Code {
         Code::SetUnknown,
         Code::SetSyntax,
         Code::MemoryLimit,
+        Code::StepLimit,
+        Code::DiskLimit,
         Code::HighAbsorptivity,
         Code::LargeSpot,
         Code::CoarseResolution,
         Code::ScanOutsideDomain,
+        Code::LayersAddNoMaterial,
     ];
 
     pub fn as_str(self) -> &'static str {
@@ -133,6 +145,7 @@ impl Code {
             Code::EmptyRegion => "amr::empty_region",
             Code::HatchSpacing => "amr::hatch_spacing",
             Code::ResolutionOrder => "amr::resolution_order",
+            Code::ThinDomain => "amr::thin_domain",
             Code::MissingProperty => "amr::missing_property",
             Code::PhysicsConflict => "amr::physics_conflict",
             Code::ScanExpansion => "amr::scan_expansion",
@@ -141,10 +154,13 @@ impl Code {
             Code::SetUnknown => "amr::set_unknown",
             Code::SetSyntax => "amr::set_syntax",
             Code::MemoryLimit => "amr::memory_limit",
+            Code::StepLimit => "amr::step_limit",
+            Code::DiskLimit => "amr::disk_limit",
             Code::HighAbsorptivity => "amr::high_absorptivity",
             Code::LargeSpot => "amr::large_spot",
             Code::CoarseResolution => "amr::coarse_resolution",
             Code::ScanOutsideDomain => "amr::scan_outside_domain",
+            Code::LayersAddNoMaterial => "amr::layers_add_no_material",
         }
     }
 }

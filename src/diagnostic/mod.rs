@@ -8,6 +8,7 @@
 //! field in its message.
 
 mod code;
+mod excerpt;
 mod render;
 pub mod span;
 mod suggest;
@@ -45,6 +46,10 @@ pub struct Diagnostic {
     /// Related places ("declared here", "first set here").
     pub secondary: Vec<Label>,
     pub help: Option<String>,
+    /// For a diagnostic about a plan (`plan::validate`): the plan fields at fault, such as
+    /// `resolution.finest_m`, so that the compiler, which knows the recipe text each field came
+    /// from, can point at it. Empty for diagnostics about a source text.
+    pub plan_fields: Vec<String>,
 }
 
 impl Diagnostic {
@@ -64,6 +69,7 @@ impl Diagnostic {
             }),
             secondary: Vec::new(),
             help: None,
+            plan_fields: Vec::new(),
         }
     }
 
@@ -88,7 +94,20 @@ impl Diagnostic {
             primary: None,
             secondary: Vec::new(),
             help: None,
+            plan_fields: Vec::new(),
         }
+    }
+
+    /// The same diagnostic as a warning.
+    pub fn as_warning(mut self) -> Self {
+        self.severity = Severity::Warning;
+        self
+    }
+
+    /// Name the plan fields the diagnostic is about (see [`Diagnostic::plan_fields`]).
+    pub fn with_plan_fields(mut self, fields: &[&str]) -> Self {
+        self.plan_fields = fields.iter().map(|f| f.to_string()).collect();
+        self
     }
 
     pub fn with_help(mut self, help: impl Into<String>) -> Self {

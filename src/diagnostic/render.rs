@@ -1,7 +1,9 @@
-//! The one place that renders diagnostics: miette reports for people, JSON for tools.
+//! The one place that renders diagnostics: miette reports for people (a file with a very long
+//! line shown shortened around the labels, `excerpt`), JSON for tools.
 
+use super::excerpt::Excerpt;
 use super::span::Sources;
-use super::{Code, Diagnostic, Severity};
+use super::{Code, Diagnostic, Label, Severity};
 use serde::Serialize;
 
 /// Render diagnostics as miette reports, one after another. `color` off gives plain text
@@ -32,34 +34,53 @@ struct MietteReport {
     severity: Severity,
     message: String,
     help: Option<String>,
-    source: Option<miette::NamedSource<String>>,
+    source: Option<Box<dyn miette::SourceCode>>,
     labels: Vec<miette::LabeledSpan>,
 }
 
 impl MietteReport {
     fn new(diagnostic: &Diagnostic, sources: &Sources) -> Self {
         let mut labels = Vec::new();
-        let mut source = None;
+        let mut source: Option<Box<dyn miette::SourceCode>> = None;
         if let Some(primary) = &diagnostic.primary {
             let file = sources.get(primary.span.file);
-            source = Some(miette::NamedSource::new(
-                file.name.clone(),
-                file.text.clone(),
-            ));
-            labels.push(miette::LabeledSpan::new_primary_with_span(
-                Some(primary.text.clone()),
-                (primary.span.start, primary.span.len()),
-            ));
             // miette shows one source per report: secondary labels in other files are
             // mentioned in the help instead.
-            for label in &diagnostic.secondary {
-                if label.span.file == primary.span.file {
-                    labels.push(miette::LabeledSpan::new_with_span(
-                        Some(label.text.clone()),
-                        (label.span.start, label.span.len()),
-                    ));
+            let same_file: Vec<&Label> = diagnostic
+                .secondary
+                .iter()
+                .filter(|l| l.span.file == primary.span.file)
+                .collect();
+            let ends: Vec<usize> = std::iter::once(primary)
+                .chain(same_file.iter().copied())
+                .flat_map(|l| [l.span.start, l.span.end])
+                .collect();
+            // A file with a very long line is shown shortened around the labels.
+            let excerpt = Excerpt::new(&file.name, &file.text, &ends);
+            let place = |l: &Label| match &excerpt {
+                Some(e) => {
+                    let (start, end) = (e.to_excerpt(l.span.start), e.to_excerpt(l.span.end));
+                    (start, end.saturating_sub(start))
                 }
+                None => (l.span.start, l.span.len()),
+            };
+            labels.push(miette::LabeledSpan::new_primary_with_span(
+                Some(primary.text.clone()),
+                place(primary),
+            ));
+            for label in same_file {
+                labels.push(miette::LabeledSpan::new_with_span(
+                    Some(label.text.clone()),
+                    place(label),
+                ));
             }
+            source = Some(match excerpt {
+                Some(e) => Box::new(e),
+                None => Box::new(miette::NamedSource::new(
+                    file.name.clone(),
+                    file.text.clone(),
+                )),
+            });
         }
         let mut help = diagnostic.help.clone();
         if let Some(primary) = &diagnostic.primary {
@@ -124,7 +145,7 @@ impl miette::Diagnostic for MietteReport {
     }
 
     fn source_code(&self) -> Option<&dyn miette::SourceCode> {
-        self.source.as_ref().map(|s| s as &dyn miette::SourceCode)
+        self.source.as_deref()
     }
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {

@@ -472,6 +472,15 @@ impl Builder {
                         "outside the range of a 64-bit float",
                     ));
                 }
+                if let Some(problem) = underflow(value, &text) {
+                    return Err(Diagnostic::error(
+                        Code::InvalidNumber,
+                        "number too small",
+                        self.span(&number),
+                        problem,
+                    )
+                    .with_help("write the number with a unit that suits it (`1 nm`, not `1e-9 mm`) or as 0"));
+                }
                 let unit = match inner.next() {
                     Some(unit) => Some(self.unit(unit)?),
                     None => None,
@@ -590,6 +599,45 @@ impl Builder {
     }
 }
 
+/// Why a nonzero number as written cannot be used: it underflows to zero or to a subnormal
+/// float (`1e-400` read as 0 silently, `1e-313` with 15 fewer significant digits).
+pub(crate) fn underflow(value: f64, text: &str) -> Option<String> {
+    let mantissa = text.split(['e', 'E']).next().unwrap_or("");
+    let nonzero = mantissa.chars().any(|c| c.is_ascii_digit() && c != '0');
+    if nonzero && value == 0.0 {
+        Some("below the smallest 64-bit float: it would be read as 0".into())
+    } else if value != 0.0 && value.abs() < f64::MIN_POSITIVE {
+        Some("below the smallest normal 64-bit float (2.2e-308): it would lose its digits".into())
+    } else {
+        None
+    }
+}
+
+/// The spellings of a number that is not finite, which the grammar reads as a name.
+pub(crate) fn is_not_finite_word(word: &str) -> bool {
+    matches!(
+        word.to_ascii_lowercase().as_str(),
+        "nan" | "inf" | "infinity"
+    )
+}
+
+/// `NaN`, `inf` or `infinity` ending just before `offset` (whitespace skipped), with its start.
+fn not_finite_before(text: &str, offset: usize) -> Option<(usize, &str)> {
+    let before = text.get(..offset)?.trim_end();
+    let start = before
+        .char_indices()
+        .rev()
+        .take_while(|(_, c)| c.is_ascii_alphabetic())
+        .last()
+        .map(|(i, _)| i)?;
+    let word = &before[start..];
+    // Only in the place of a value: after `=`, an operator, a bracket or a separator.
+    let in_value_place = before[..start]
+        .trim_end()
+        .ends_with(['=', '(', '[', ',', ':', '+', '-', '*', '/']);
+    (is_not_finite_word(word) && in_value_place).then_some((start, word))
+}
+
 fn is_keyword_rule(rule: Rule) -> bool {
     matches!(
         rule,
@@ -645,6 +693,20 @@ fn syntax_error(file: FileId, text: &str, error: pest::error::Error<Rule>) -> Di
     };
     let offset = offset.min(text.len());
     let token = token_at(text, offset);
+    let not_finite = if is_not_finite_word(token) {
+        Some((offset, token))
+    } else {
+        not_finite_before(text, offset)
+    };
+    if let Some((start, word)) = not_finite {
+        return Diagnostic::error(
+            Code::InvalidNumber,
+            "a number must be finite",
+            Span::new(file, start, start + word.len()),
+            format!("`{word}` is not a finite number"),
+        )
+        .with_help("write a finite number, e.g. `150 W`: hotm reads no NaN or infinity");
+    }
     if token.is_empty() {
         if let Some((open, bracket)) = unclosed_bracket(text) {
             let close = match bracket {

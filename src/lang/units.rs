@@ -226,6 +226,61 @@ pub fn all_unit_names() -> Vec<String> {
     names
 }
 
+/// What a unit name means in words (`MW`: megawatt), for messages; None for unknown names.
+pub fn unit_meaning(name: &str) -> Option<String> {
+    const WORDS: &[(&str, &str)] = &[
+        ("m", "metre"),
+        ("s", "second"),
+        ("g", "gram"),
+        ("W", "watt"),
+        ("J", "joule"),
+        ("Pa", "pascal"),
+        ("N", "newton"),
+        ("K", "kelvin"),
+        ("deg", "degree of angle"),
+        ("rad", "radian"),
+        ("Hz", "hertz"),
+        ("kHz", "kilohertz"),
+        ("min", "minute"),
+        ("h", "hour"),
+        ("%", "percent"),
+        ("degC", "degree Celsius"),
+    ];
+    const PREFIX_WORDS: &[(&str, &str)] = &[
+        ("n", "nano"),
+        ("u", "micro"),
+        ("µ", "micro"),
+        ("μ", "micro"),
+        ("m", "milli"),
+        ("c", "centi"),
+        ("k", "kilo"),
+        ("M", "mega"),
+        ("G", "giga"),
+    ];
+    lookup(name)?;
+    if let Some((_, word)) = WORDS.iter().find(|(unit, _)| *unit == name) {
+        return Some(word.to_string());
+    }
+    PREFIX_WORDS.iter().find_map(|(prefix, prefix_word)| {
+        let rest = name.strip_prefix(prefix)?;
+        let (_, word) = WORDS.iter().find(|(unit, _)| *unit == rest)?;
+        Some(format!("{prefix_word}{word}"))
+    })
+}
+
+/// The units whose names differ from `name` only in case, with their meaning:
+/// `Mw` -> `MW` (megawatt), `mW` (milliwatt).
+pub fn case_variants(name: &str) -> Vec<(String, String)> {
+    let mut names = all_unit_names();
+    names.sort();
+    names.dedup();
+    names
+        .into_iter()
+        .filter(|n| n != name && n.to_lowercase() == name.to_lowercase())
+        .filter_map(|n| unit_meaning(&n).map(|m| (n, m)))
+        .collect()
+}
+
 /// Common unit mistakes with a direct fix.
 pub fn unit_hint(name: &str) -> Option<&'static str> {
     match name {
@@ -268,6 +323,20 @@ mod tests {
         assert_eq!(lookup("h").map(|u| u.scale), Some(3600.0));
         assert!(lookup("mK").is_none());
         assert!(lookup("degC").is_some_and(|u| u.is_celsius));
+    }
+
+    #[test]
+    fn case_variants_name_every_unit_of_another_case() {
+        let variants = case_variants("Mw");
+        assert_eq!(
+            variants,
+            [
+                ("MW".to_string(), "megawatt".to_string()),
+                ("mW".to_string(), "milliwatt".to_string())
+            ]
+        );
+        assert_eq!(unit_meaning("um").as_deref(), Some("micrometre"));
+        assert!(case_variants("parsec").is_empty());
     }
 
     #[test]

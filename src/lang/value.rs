@@ -156,7 +156,7 @@ pub fn quantity_of(
     unit: Option<&super::syntax::UnitExpr>,
     number_span: Span,
 ) -> Result<Quantity, Diagnostic> {
-    use super::units::{all_unit_names, lookup, unit_hint};
+    use super::units::{all_unit_names, case_variants, lookup, unit_hint};
     let Some(unit) = unit else {
         return Ok(Quantity::number(value));
     };
@@ -170,8 +170,20 @@ pub fn quantity_of(
                 let names = all_unit_names();
                 let suggestion =
                     super::diagnostic::did_you_mean(&factor.name, names.iter().map(String::as_str));
+                let variants: Vec<String> = case_variants(&factor.name)
+                    .into_iter()
+                    .map(|(name, meaning)| format!("`{name}` ({meaning})"))
+                    .collect();
                 let help = unit_hint(&factor.name)
                     .map(str::to_string)
+                    .or_else(|| {
+                        (!variants.is_empty()).then(|| {
+                            format!(
+                                "units are case-sensitive: did you mean {}?",
+                                variants.join(" or ")
+                            )
+                        })
+                    })
                     .or_else(|| suggestion.map(|s| format!("did you mean `{s}`?")));
                 let d = Diagnostic::error(
                     Code::UnknownUnit,
@@ -224,6 +236,15 @@ pub fn quantity_of(
             number_span,
             "overflows in SI units",
         ));
+    }
+    if value != 0.0 && (si == 0.0 || si.abs() < f64::MIN_POSITIVE) {
+        return Err(Diagnostic::error(
+            Code::InvalidNumber,
+            "number too small",
+            number_span,
+            "underflows in SI units",
+        )
+        .with_help("below 2.2e-308 in SI units a number loses its digits or becomes 0: check the unit and the exponent"));
     }
     Ok(Quantity::new(si, dim))
 }

@@ -11,8 +11,10 @@
 //! Conventions: the domain's top face is z = 0 and the body lies below it (z <= 0); the laser
 //! shines along -z onto the top face; scan coordinates are in the same frame.
 
+pub mod bounds;
 pub mod physics;
 pub mod planar;
+pub mod root_grid;
 pub mod validate;
 
 pub use validate::validate;

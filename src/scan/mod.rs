@@ -27,7 +27,7 @@
 mod hatch;
 pub mod ornl;
 mod region;
-pub use region::distance_to_segment;
+pub use region::{distance_to_segment, self_crossing};
 pub mod strategy;
 
 pub use ornl::{read_ornl, write_ornl, OrnlError};

@@ -1,8 +1,13 @@
 //! ORNL event files (AdditiveFOAM, Finch, 3DThesis, adamantine): read and write.
 //!
-//! One event per line, whitespace-separated: `mode x y z power parameter`.
+//! One event per line: `mode x y z power parameter`, separated by spaces or tabs, or by commas
+//! (a file exported as CSV; a line that mixes commas and spaces, as decimal commas would, is
+//! refused rather than read wrong).
 //! - mode 0, a line: the beam moves from the previous point to (x, y, z) at speed
-//!   `parameter` (length unit per second) with `power` W; power 0 is a laser-off move.
+//!   `parameter` in the file's length unit per second (AdditiveFOAM's `movingBeam` takes the
+//!   segment's time as the distance between the points over `parameter`, both in the file's
+//!   numbers; its files are in metres, so m/s there, mm/s in a file in millimetres) with
+//!   `power` W; power 0 is a laser-off move.
 //! - mode 1, a spot: the beam stands at (x, y, z) for `parameter` seconds with `power` W;
 //!   power 0 is a pause. As in AdditiveFOAM's `movingBeam`, the beam reaches a spot at once;
 //!   with the laser off that is the same as a laser-off move lasting `parameter` seconds, and
@@ -12,9 +17,12 @@
 //! the beam is at (0, 0, 0) at time 0 (AdditiveFOAM's convention), except that a first spot
 //! event just places the beam. Header lines (the usual `Mode X Y Z Power Parameter`, and the
 //! segment-count line adamantine's older format puts before it) are skipped before the first
-//! event; blank lines and `#` comments anywhere; columns after the sixth are ignored. Errors
-//! name the 1-based line.
+//! event; blank lines and `#` comments anywhere; columns after the sixth are ignored. Values
+//! are held to `plan::bounds` (coordinates within 1 km, powers up to 1 MW, speeds up to
+//! 1 km/s, spot times and the events' total time up to a day): a coordinate of 1e30 once made
+//! `hotm run` hang. Errors name the 1-based line.
 
+use crate::plan::bounds::{coordinate_problem, power_problem, speed_problem, time_problem};
 use crate::plan::Segment;
 
 use super::LengthUnit;
@@ -58,12 +66,22 @@ pub fn read_ornl(text: &str, unit: LengthUnit) -> Result<Vec<Segment>, OrnlError
         if content.is_empty() {
             continue;
         }
-        let fields: Vec<&str> = content.split_whitespace().collect();
+        let error = |message: String| OrnlError { line, message };
+        let fields: Vec<&str> = if content.contains(',') {
+            let fields: Vec<&str> = content.split(',').map(str::trim).collect();
+            if let Some(mixed) = fields.iter().find(|f| f.contains(char::is_whitespace)) {
+                return Err(error(format!(
+                    "`{mixed}` mixes spaces and commas: separate the columns with spaces, tabs or commas (one of them), and write decimals with `.`"
+                )));
+            }
+            fields
+        } else {
+            content.split_whitespace().collect()
+        };
         if !seen_event && is_header(&fields) {
             continue;
         }
         seen_event = true;
-        let error = |message: String| OrnlError { line, message };
         if fields.len() < 6 {
             return Err(error(format!(
                 "expected 6 columns `mode x y z power parameter`, found {}",
@@ -85,10 +103,19 @@ pub fn read_ornl(text: &str, unit: LengthUnit) -> Result<Vec<Segment>, OrnlError
         }
         let [mode, x, y, z, power_w, parameter] = numbers;
         let point = [x * scale, y * scale, z * scale];
+        if let Some(problem) = point.iter().find_map(|&c| coordinate_problem(c)) {
+            return Err(error(format!(
+                "a coordinate is out of range: {problem} (the file is read in {}; is that its unit?)",
+                unit.suffix()
+            )));
+        }
         if power_w < 0.0 {
             return Err(error(format!(
                 "power is {power_w} W; it must not be negative"
             )));
+        }
+        if let Some(problem) = power_problem(power_w) {
+            return Err(error(format!("the power is out of range: {problem}")));
         }
         let from = position.unwrap_or([0.0; 3]);
         let mut push = |from: [f64; 3], to: [f64; 3], duration_s: f64, power_w: f64| {
@@ -110,12 +137,21 @@ pub fn read_ornl(text: &str, unit: LengthUnit) -> Result<Vec<Segment>, OrnlError
                 )));
             }
             let speed_m_per_s = parameter * scale;
+            if let Some(problem) = speed_problem(speed_m_per_s) {
+                return Err(error(format!(
+                    "the speed is out of range: {problem} (speeds are in the file's length unit per second, {}/s here)",
+                    unit.suffix()
+                )));
+            }
             push(from, point, distance(from, point) / speed_m_per_s, power_w);
         } else if mode == 1.0 {
             if parameter < 0.0 {
                 return Err(error(format!(
                     "a spot (mode 1) needs a non-negative time, found {parameter} s"
                 )));
+            }
+            if let Some(problem) = time_problem(parameter) {
+                return Err(error(format!("the spot time is out of range: {problem}")));
             }
             match position {
                 // The first spot places the beam; a pause there is still a segment.
@@ -136,6 +172,11 @@ pub fn read_ornl(text: &str, unit: LengthUnit) -> Result<Vec<Segment>, OrnlError
             )));
         }
         position = Some(point);
+        if let Some(problem) = time_problem(time_s) {
+            return Err(error(format!(
+                "the events up to this line last too long: {problem}"
+            )));
+        }
     }
     if !seen_event {
         return Err(OrnlError {

@@ -135,6 +135,22 @@ pub fn distance_to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (d[0] * d[0] + d[1] * d[1]).sqrt()
 }
 
+/// The first pair of non-adjacent edges that cross and where: (edge i, edge j, the crossing
+/// point, m), edge k running from vertex k to vertex k + 1 (0-based). None for a simple polygon.
+pub fn self_crossing(vertices: &[[f64; 2]]) -> Option<(usize, usize, [f64; 2])> {
+    let (i, j) = first_crossing(vertices)?;
+    let n = vertices.len();
+    let (a, b) = (vertices[i], vertices[(i + 1) % n]);
+    let (c, d) = (vertices[j], vertices[(j + 1) % n]);
+    // a + t (b - a) = c + u (d - c): t from the cross products (the edges are not parallel,
+    // else they would not cross).
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let cd = [d[0] - c[0], d[1] - c[1]];
+    let ac = [c[0] - a[0], c[1] - a[1]];
+    let t = (ac[0] * cd[1] - ac[1] * cd[0]) / (ab[0] * cd[1] - ab[1] * cd[0]);
+    Some((i, j, [a[0] + t * ab[0], a[1] + t * ab[1]]))
+}
+
 /// First pair of non-adjacent edges that intersect (edge i runs from vertex i to i + 1).
 /// Quadratic in the number of vertices: regions are drawn by hand and have few.
 fn first_crossing(vertices: &[[f64; 2]]) -> Option<(usize, usize)> {

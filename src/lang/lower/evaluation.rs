@@ -124,7 +124,7 @@ impl<'w> Lowerer<'w> {
                 match v.value {
                     Value::Quantity(q) => Value::Quantity(Quantity::new(-q.value, q.dim)),
                     Value::Word(w) => {
-                        self.unknown_name(scope, &w, v.span);
+                        self.unknown_word(scope, &w, v.span, v.origin);
                         return None;
                     }
                     other => {
@@ -186,8 +186,8 @@ impl<'w> Lowerer<'w> {
                 .find(|s| matches!(s.value, Value::Word(_)))
             {
                 if let Value::Word(w) = &side.value {
-                    let (w, at) = (w.clone(), side.span);
-                    self.unknown_name(scope, &w, at);
+                    let (w, at, origin) = (w.clone(), side.span, side.origin);
+                    self.unknown_word(scope, &w, at, origin);
                 }
                 continue;
             }
@@ -267,9 +267,53 @@ impl<'w> Lowerer<'w> {
         }
     }
 
+    /// Report a bare word used as a value: an unknown name, or, when it came from a `--set`
+    /// value (`origin` in an override's text), a `--set` that is not a value.
+    pub(super) fn unknown_word(
+        &mut self,
+        scope: FileId,
+        name: &str,
+        span: Span,
+        origin: Option<Span>,
+    ) {
+        let from_set = origin.and_then(|o| {
+            self.lets
+                .iter()
+                .find(|l| l.overridden.is_some_and(|s| s.file == o.file))
+                .map(|l| (o, l.name.name.clone()))
+        });
+        let Some((at, let_name)) = from_set else {
+            return self.unknown_name(scope, name, span);
+        };
+        self.error(
+            Diagnostic::error(
+                Code::UnknownName,
+                format!("`--set {let_name}={name}`: `{name}` is not a value"),
+                at,
+                "the --set value",
+            )
+            .with_label(span, format!("`{let_name}` is used here"))
+            .with_help(format!(
+                "a `--set` value is written as in the recipe, a number with its unit (`--set {let_name}=200W`) or a name the recipe defines"
+            )),
+        );
+    }
+
     /// Report an unknown name with the closest defined one.
     #[inline(never)]
     pub(super) fn unknown_name(&mut self, scope: FileId, name: &str, span: Span) {
+        if crate::lang::syntax::is_not_finite_word(name) {
+            self.error(
+                Diagnostic::error(
+                    Code::InvalidNumber,
+                    "a number must be finite",
+                    span,
+                    format!("`{name}` is not a finite number"),
+                )
+                .with_help("write a finite number, e.g. `150 W`: hotm reads no NaN or infinity"),
+            );
+            return;
+        }
         let mut candidates: Vec<String> = self
             .lets
             .iter()
@@ -280,10 +324,20 @@ impl<'w> Lowerer<'w> {
         candidates.extend(self.scan_index.keys().cloned());
         let help = if crate::lang::units::lookup(name).is_some() {
             Some(format!(
-                "`{name}` is a unit: a unit follows its number on the same line, with at most one `/` (e.g. `m/s^2`)"
+                "`{name}` is a unit: a unit follows its number on the same line (e.g. `9.81 m/s^2`)"
             ))
         } else if name == "scan_end" {
             Some("`scan_end` (the end time of the scan) is known only in `until`".to_string())
+        } else if let Some(elsewhere) = self
+            .lets
+            .iter()
+            .find(|l| l.name.name == name && l.scope != scope && l.scope != self.main)
+        {
+            // A let of a used file: lets are not exported through `use`.
+            let file = self.sources.get(elsewhere.scope).name.clone();
+            Some(format!(
+                "`{name}` is a `let` of {file}, and lets are not exported through `use` (only materials and named scans are): define `let {name} = ...` in this file"
+            ))
         } else {
             did_you_mean_help(name, candidates.iter().map(String::as_str))
                 .or_else(|| Some(format!("define it first: `let {name} = ...`")))
@@ -299,6 +353,21 @@ impl<'w> Lowerer<'w> {
         );
     }
 
+    /// `W/m.K`: a dot between unit names, which no unit spelling has.
+    fn unit_with_a_dot(&mut self, member: &Ident, span: Span) {
+        self.error(
+            Diagnostic::error(
+                Code::UnknownUnit,
+                format!("`.{}` cannot join units", member.name),
+                span,
+                "a dot in a unit",
+            )
+            .with_help(
+                "write a compound unit with spaces, `/` or `*` in parentheses: `W/(m K)`, `W/m/K`, `W/(m*K)` or `W m^-1 K^-1`",
+            ),
+        );
+    }
+
     #[inline(never)]
     pub(super) fn member(
         &mut self,
@@ -308,6 +377,10 @@ impl<'w> Lowerer<'w> {
         span: Span,
     ) -> Option<SpannedValue> {
         let ExprKind::Name(base_name) = &base.kind else {
+            if let ExprKind::Number { unit: Some(_), .. } = &base.kind {
+                self.unit_with_a_dot(member, span);
+                return None;
+            }
             self.error(Diagnostic::error(
                 Code::TypeMismatch,
                 "only a material's properties can be read with `.`",
@@ -318,7 +391,12 @@ impl<'w> Lowerer<'w> {
         };
         let Some(&index) = self.material_index.get(base_name) else {
             let is_let = self.let_index.contains_key(&(scope, base_name.clone()));
-            if is_let {
+            let is_unit = crate::lang::units::lookup(base_name).is_some()
+                && crate::lang::units::lookup(&member.name).is_some();
+            if is_unit && !is_let {
+                // `20 W/m.K`: the grammar ends the unit before the dot.
+                self.unit_with_a_dot(member, span);
+            } else if is_let {
                 self.error(Diagnostic::error(
                     Code::TypeMismatch,
                     format!("`{base_name}` is a `let`, not a material"),

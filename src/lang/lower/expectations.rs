@@ -44,7 +44,7 @@ impl<'w> Lowerer<'w> {
             }
             Value::Word(w) => {
                 let w = w.clone();
-                self.unknown_name(scope, &w, sv.span);
+                self.unknown_word(scope, &w, sv.span, sv.origin);
                 None
             }
             other => {

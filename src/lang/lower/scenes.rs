@@ -143,6 +143,7 @@ impl<'w> Lowerer<'w> {
                 laser: laser.as_ref(),
                 scan: scan.as_ref(),
                 boundaries: &boundaries,
+                until: until.as_ref(),
                 step: &step,
                 outputs: &outputs,
                 mechanics_off,

@@ -1,0 +1,151 @@
+//! How long a run is and how much it writes, estimated from the plan before anything runs:
+//! thermal time steps, field snapshots and their size on disk, so that a run that would take
+//! days or fill the disk is refused up front (`compile::limits`) like one that would not fit
+//! in memory.
+//!
+//! Time steps follow the kernel's time control (`kernel::stepper`) interval by interval
+//! between the segment boundaries and the end time (the kernel lands a step on each):
+//! - a forced step `dt`: `end / dt` steps (plus one per boundary it lands on);
+//! - along a moving laser-on segment: the travel rule, `max_travel * radius / speed` (or
+//!   `max_dt` when smaller) per step;
+//! - elsewhere (beam off, a dwell, after the scan): `max_dt` per step when the plan sets one;
+//!   without it the kernel lets each step grow at most twice the last, so the interval takes
+//!   about `log2(1 + interval / last step)` steps. This part is a lower bound: the
+//!   temperature and Newton rules may hold steps shorter, which the plan cannot tell.
+//!
+//! Snapshots: the run writes one at its first step, then whenever a step passes the next
+//! multiple of `fields.every_s` (at most one a step), and one at the end. Disk: each snapshot
+//! is a `.vtu` of the material points (position 24 B, vertex cell 9 B, temperature 8 B, and
+//! 8 B per Float64 or 1 B per UInt8 array the vars ask for) plus, with `displacement`, one of
+//! the nodes (position, cell, temperature, displacement: 65 B), with a few kB of XML each
+//! (measured: AM-Bench case A with `vars = [temperature, phase]`, 32,480 points, 1,365,272 B a
+//! snapshot, 42.03 B a point). Pictures, CSVs and the plan are small beside a series and are
+//! left out.
+//!
+//! Every count is an f64 that saturates instead of overflowing; no loop runs longer than the
+//! plan has segments, whatever the numbers.
+
+// Negated comparisons (`!(x > y)`) are deliberate: they also catch NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::plan::{Estimate, FieldVar, Plan};
+
+/// Bytes a material point takes in every snapshot: position, vertex cell and temperature.
+pub const SNAPSHOT_BYTES_PER_POINT: f64 = 24.0 + 9.0 + 8.0;
+/// Bytes a node takes in a node snapshot (with `displacement`): position, cell, temperature
+/// and displacement.
+pub const SNAPSHOT_BYTES_PER_NODE: f64 = 24.0 + 9.0 + 8.0 + 24.0;
+/// XML and array headers of one snapshot file, bytes.
+pub const SNAPSHOT_HEADER_BYTES: f64 = 4096.0;
+
+/// The estimated length and output of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunEstimate {
+    /// Accepted thermal time steps (a lower bound off the beam without `max_dt`).
+    pub time_steps: f64,
+    /// Field snapshots written (0 without a `fields` output).
+    pub snapshots: f64,
+    /// Bytes the snapshots take on disk.
+    pub disk_bytes: f64,
+}
+
+/// Estimate a run of `plan` whose discretization has the counts of `sizes` (the plan's own
+/// `estimate` for a compiled plan).
+pub fn run_estimate(plan: &Plan, sizes: &Estimate) -> RunEstimate {
+    let time_steps = time_steps(plan);
+    let (snapshots, disk_bytes) = match &plan.outputs.fields {
+        Some(f) => {
+            let by_interval = (plan.time.end_s / f.every_s).floor() + 2.0;
+            let snapshots = non_negative(by_interval.min(time_steps.max(1.0)));
+            let per_point = SNAPSHOT_BYTES_PER_POINT
+                + f.vars
+                    .iter()
+                    .map(|v| match v {
+                        FieldVar::Phase | FieldVar::MeltPool => 1.0,
+                        FieldVar::PeakTemperature
+                        | FieldVar::Stress
+                        | FieldVar::Pressure
+                        | FieldVar::Young
+                        | FieldVar::PlasticStrain => 8.0,
+                        FieldVar::Temperature | FieldVar::Displacement => 0.0,
+                    })
+                    .sum::<f64>();
+            let mut per_snapshot = SNAPSHOT_HEADER_BYTES + sizes.material_points as f64 * per_point;
+            if f.vars.contains(&FieldVar::Displacement) {
+                per_snapshot +=
+                    SNAPSHOT_HEADER_BYTES + sizes.nodes as f64 * SNAPSHOT_BYTES_PER_NODE;
+            }
+            (snapshots, non_negative(snapshots * per_snapshot))
+        }
+        None => (0.0, 0.0),
+    };
+    RunEstimate {
+        time_steps,
+        snapshots,
+        disk_bytes,
+    }
+}
+
+/// NaN (from a plan validation would refuse) counts as infinitely many.
+fn non_negative(x: f64) -> f64 {
+    if x.is_nan() {
+        f64::INFINITY
+    } else {
+        x.max(0.0)
+    }
+}
+
+/// Accepted time steps (see the module doc).
+fn time_steps(plan: &Plan) -> f64 {
+    let t = &plan.time;
+    let end_s = t.end_s;
+    let boundaries = plan.scan.segments.len() as f64 * 2.0;
+    if let Some(fixed) = t.fixed_step_s {
+        return non_negative((end_s / fixed).ceil() + boundaries);
+    }
+    let travel_m = t.max_travel_per_step_radii * plan.laser.radius_m;
+    let cap = t.max_step_s.unwrap_or(f64::INFINITY);
+    let mut steps = 0.0;
+    let mut now = 0.0f64;
+    // The last step taken, for the growth off the beam; None before the first.
+    let mut last: Option<f64> = None;
+    let elsewhere = |duration: f64, last: &mut Option<f64>| -> f64 {
+        if !(duration > 0.0) {
+            return 0.0;
+        }
+        if cap.is_finite() {
+            *last = Some(cap.min(duration));
+            return (duration / cap).ceil();
+        }
+        // The kernel's first step with nothing to bound it is a tenth of what is left.
+        let first = last.unwrap_or(duration / 10.0);
+        let n = (1.0 + duration / first).log2().ceil().max(1.0);
+        *last = Some(duration.min(first * 2f64.powf(n)));
+        n
+    };
+    for seg in &plan.scan.segments {
+        let start = seg.start_s.max(now);
+        let stop = seg.end_s.min(end_s);
+        if !(start < end_s) {
+            break;
+        }
+        steps += elsewhere(start - now, &mut last);
+        let duration = stop - start;
+        let span = seg.end_s - seg.start_s;
+        let speed = if span > 0.0 {
+            seg.length_m() / span
+        } else {
+            0.0
+        };
+        if seg.laser_on && seg.power_w > 0.0 && speed > 0.0 && duration > 0.0 {
+            let dt = (travel_m / speed).min(cap);
+            steps += (duration / dt).ceil();
+            last = Some(dt);
+        } else {
+            steps += elsewhere(duration, &mut last);
+        }
+        now = stop.max(now);
+    }
+    steps += elsewhere(end_s - now, &mut last);
+    non_negative(steps)
+}

@@ -1,0 +1,84 @@
+//! The operator list: conduction on (the kernel always conducts, a plan that leaves it out says
+//! something the run would not do: `physics.on = []` ran with no heating and no warning), each
+//! operator named once (on, or left out with a reason, never both), and what mechanics needs
+//! of the material (`kernel::mechanics::phase_model`: the solid's Young's modulus, Poisson's
+//! ratio and expansion, the liquid's Tait constants). Unknown operator names never get here:
+//! reading the plan refuses them.
+
+use super::refusal;
+use crate::diagnostic::{Code, Diagnostic};
+use crate::plan::{Operator, Plan};
+
+pub(super) fn conduction_is_on(plan: &Plan, out: &mut Vec<Diagnostic>) {
+    if !plan.physics.has(Operator::Conduction) {
+        out.push(refusal(
+            Code::PhysicsConflict,
+            &["physics.on"],
+            "the plan's physics leaves conduction out: heat conduction is the core of every run and cannot be turned off",
+            "list `conduction` (and `laser`, for the beam to heat) in `physics.on`",
+        ));
+    }
+}
+
+pub(super) fn operators_are_listed_once(plan: &Plan, out: &mut Vec<Diagnostic>) {
+    let p = &plan.physics;
+    let mut seen: Vec<Operator> = Vec::new();
+    let mut repeated: Vec<Operator> = Vec::new();
+    let listed = p.on.iter().chain(p.left_out.iter().map(|l| &l.operator));
+    for &op in listed {
+        if seen.contains(&op) && !repeated.contains(&op) {
+            repeated.push(op);
+        }
+        seen.push(op);
+    }
+    if !repeated.is_empty() {
+        let names: Vec<String> = repeated.iter().map(|op| format!("{op:?}")).collect();
+        out.push(refusal(
+            Code::DuplicateKey,
+            &["physics.on", "physics.left_out"],
+            format!(
+                "operators named more than once (on twice, or both on and left out): {}",
+                names.join(", ")
+            ),
+            "name each operator once: in `physics.on`, or in `physics.left_out` with its reason",
+        ));
+    }
+}
+
+pub(super) fn mechanics_has_its_properties(plan: &Plan, out: &mut Vec<Diagnostic>) {
+    if !plan.physics.has(Operator::Mechanics) {
+        return;
+    }
+    let Some(m) = plan.materials.get(plan.domain.material) else {
+        return; // refused by `domain_material_exists`
+    };
+    let mut missing = Vec::new();
+    for (name, present) in [
+        ("solid.young_pa", m.solid.young_pa.is_some()),
+        ("solid.poisson", m.solid.poisson.is_some()),
+        ("solid.expansion_per_k", m.solid.expansion_per_k.is_some()),
+        ("liquid.tait", m.liquid.tait.is_some()),
+    ] {
+        if !present {
+            missing.push(name);
+        }
+    }
+    if !missing.is_empty() {
+        let index = plan.domain.material;
+        let fields: Vec<String> = missing
+            .iter()
+            .map(|name| format!("materials[{index}].{name}"))
+            .collect();
+        let fields: Vec<&str> = fields.iter().map(String::as_str).collect();
+        out.push(refusal(
+            Code::MissingProperty,
+            &fields,
+            format!(
+                "mechanics is on but material `{}` lacks {}",
+                m.id,
+                missing.join(", ")
+            ),
+            "add the mechanical properties, or leave mechanics out of `physics.on`",
+        ));
+    }
+}

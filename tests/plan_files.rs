@@ -1,0 +1,176 @@
+//! A plan file is input like a recipe: `hotm run PLAN.json` refuses, before any kernel work,
+//! a plan with a field the kernel relies on out of range (issue 12, item 1). Each case takes
+//! the compiled plan of the Eagar-Tsai recipe, breaks one field as a hand-edited file would,
+//! and expects a refusal that names the field, never a panic (exit 101) or a run (exit 0).
+
+use serde_json::{json, Value};
+use std::process::Command;
+
+fn compiled_plan() -> Value {
+    let compiled = hotm::compile_file(&hotm::FsWorld, "recipes/verify/eagar-tsai.amr", &[], None)
+        .expect("the recipe reads");
+    let plan = compiled.plan.expect("the recipe compiles");
+    serde_json::to_value(&plan).expect("a plan is JSON")
+}
+
+type Fault = fn(&mut Value);
+
+/// (what, how to break the plan, the plan field the refusal names).
+const FAULTS: &[(&str, Fault, &str)] = &[
+    (
+        "a material index past the list",
+        |p| p["domain"]["material"] = json!(5),
+        "domain.material",
+    ),
+    ("no materials", |p| p["materials"] = json!([]), "materials"),
+    (
+        "no physics at all",
+        |p| p["physics"]["on"] = json!([]),
+        "physics.on",
+    ),
+    (
+        "conduction twice",
+        |p| p["physics"]["on"] = json!(["conduction", "laser", "conduction"]),
+        "physics.on",
+    ),
+    (
+        "another plan version",
+        |p| p["version"] = json!(2),
+        "version",
+    ),
+    (
+        "a negative convection coefficient",
+        |p| p["boundaries"]["z_max"]["thermal"]["convection_w_per_m2_k"] = json!(-10.0),
+        "boundaries.z_max.thermal.convection_w_per_m2_k",
+    ),
+    (
+        "an emissivity of 5",
+        |p| p["boundaries"]["z_max"]["thermal"]["emissivity"] = json!(5.0),
+        "boundaries.z_max.thermal.emissivity",
+    ),
+    (
+        "an ambient temperature of 0 K",
+        |p| p["boundaries"]["x_min"]["thermal"]["ambient_k"] = json!(0.0),
+        "boundaries.x_min.thermal.ambient_k",
+    ),
+    (
+        "an initial temperature of -20 K",
+        |p| p["domain"]["initial_temperature_k"] = json!(-20.0),
+        "domain.initial_temperature_k",
+    ),
+    (
+        "a laser weaker than its segments",
+        |p| p["laser"]["power_w"] = json!(10.0),
+        "laser.power_w",
+    ),
+    (
+        "a coordinate of 1e30 m",
+        |p| p["scan"]["segments"][0]["to"][0] = json!(1e30),
+        "scan.segments[0]",
+    ),
+    (
+        "an end time of 1e300 s",
+        |p| p["time"]["end_s"] = json!(1e300),
+        "time.end_s",
+    ),
+    (
+        "a finest spacing of 1e-313 m",
+        |p| p["resolution"]["finest_m"] = json!(1e-313),
+        "resolution.finest_m",
+    ),
+    (
+        "a coarsest spacing of 1e308 m",
+        |p| p["resolution"]["coarsest_m"] = json!(1e308),
+        "resolution.coarsest_m",
+    ),
+    (
+        "9 points per cell edge",
+        |p| p["resolution"]["points_per_cell_edge"] = json!(9),
+        "resolution.points_per_cell_edge",
+    ),
+    (
+        "a 1 nm thick box",
+        |p| p["domain"]["shape"]["min_m"][2] = json!(-1e-9),
+        "domain.shape",
+    ),
+    (
+        "an empty density table",
+        |p| p["materials"][0]["solid"]["density_kg_per_m3"]["values"] = json!([]),
+        "materials[0].solid.density_kg_per_m3",
+    ),
+    (
+        "table temperatures going down",
+        |p| {
+            p["materials"][0]["liquid"]["conductivity_w_per_m_k"] =
+                json!({"temperatures_k": [2000.0, 1700.0], "values": [20.0, 21.0]})
+        },
+        "materials[0].liquid.conductivity_w_per_m_k",
+    ),
+    (
+        "a melt pool at 200 K",
+        |p| p["outputs"]["melt_pool"]["isotherm_k"] = json!(200.0),
+        "outputs.melt_pool.isotherm_k",
+    ),
+    (
+        "a probe above the body",
+        |p| p["outputs"]["probes"] = json!([{"name": "up", "position_m": [0.0, 0.0, 1e-3]}]),
+        "outputs.probes[0].position_m",
+    ),
+    (
+        "snapshots every 0 s",
+        |p| p["outputs"]["fields"] = json!({"every_s": 0.0, "vars": ["temperature"]}),
+        "outputs.fields.every_s",
+    ),
+];
+
+#[test]
+fn faulty_plan_files_are_refused_before_running() {
+    let plan = compiled_plan();
+    let dir = std::env::temp_dir().join(format!("hotm-plan-files-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut failures = Vec::new();
+    for (index, (what, fault, field)) in FAULTS.iter().enumerate() {
+        let mut broken = plan.clone();
+        fault(&mut broken);
+        let path = dir.join(format!("fault-{index}.json"));
+        std::fs::write(&path, serde_json::to_string(&broken).unwrap()).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_hotm"))
+            .arg("run")
+            .arg(&path)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let refused = !matches!(out.status.code(), Some(0) | Some(101) | None);
+        if !(refused && stderr.contains(&format!("`{field}`")) && !stderr.contains("panicked")) {
+            failures.push(format!(
+                "{what}: exit {:?}, expected a refusal naming `{field}`:\n{stderr}",
+                out.status.code()
+            ));
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+/// The library refuses the same plans: `plan::validate` and the kernel's entry.
+#[test]
+fn the_kernel_refuses_what_validation_refuses() {
+    let plan = compiled_plan();
+    for (what, fault, field) in FAULTS {
+        let mut broken = plan.clone();
+        fault(&mut broken);
+        let Ok(broken) = serde_json::from_value::<hotm::Plan>(broken) else {
+            panic!("{what}: still a plan");
+        };
+        let found = hotm::plan::validate(&broken);
+        assert!(
+            found
+                .iter()
+                .any(|d| d.is_error() && d.plan_fields.iter().any(|f| f == field)),
+            "{what}: {found:#?}"
+        );
+        let options = hotm::kernel::run::RunOptions::default();
+        let result = hotm::kernel::run::run(&broken, &options, &mut hotm::kernel::run::NoObserver);
+        assert!(result.is_err(), "{what}: the kernel ran it");
+    }
+}
