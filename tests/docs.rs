@@ -1,6 +1,9 @@
-//! Every ```amr code block of `docs/language.md` passes `hotm check` (blocks are checked as
-//! whole files with the tree's stdlib; a block whose first line is `// fragment` is only
-//! parsed as part of a scene, and `// error: amr::CODE` blocks must report that code).
+//! Every ```amr code block of `docs/language.md` is a whole file that passes `hotm check` (with
+//! the tree's stdlib), as the manual says, or, when its first line is `// error: amr::CODE`, a
+//! whole file that `hotm check` refuses with that code and no other. There is no fragment
+//! form: a block that only parsed inside a made-up scene, and an error block that reported its
+//! code among others, used to pass although `hotm check` of the block as written failed (the
+//! manual's `// fragment` block and its error example).
 //! `HOTM_CONTENT_ROOT=DIR` checks another tree. The manual is written in the content work; in
 //! a tree without it there is nothing to check (the test says so on stderr).
 
@@ -72,34 +75,27 @@ fn manual_code_blocks_check() {
     let mut failures = Vec::new();
     for (line, block) in &blocks {
         let first = block.lines().next().unwrap_or("").trim();
-        if let Some(code) = first.strip_prefix("// error: ") {
-            let checked = hotm::check_text(&world, "docs/language.md", block);
-            if !checked
-                .diagnostics
-                .iter()
-                .any(|d| d.code.as_str() == code.trim())
-            {
-                failures.push(format!(
-                    "block at line {line}: expected {code}\n{}",
-                    checked.render(false)
-                ));
+        let checked = hotm::check_text(&world, "docs/language.md", block);
+        let errors: Vec<&str> = checked
+            .diagnostics
+            .iter()
+            .filter(|d| d.is_error())
+            .map(|d| d.code.as_str())
+            .collect();
+        match first.strip_prefix("// error: ") {
+            Some(code) => {
+                let code = code.trim();
+                if errors.is_empty() || errors.iter().any(|e| *e != code) {
+                    failures.push(format!(
+                        "block at line {line}: expected only {code}, found {errors:?}\n{}",
+                        checked.render(false)
+                    ));
+                }
             }
-            continue;
-        }
-        let text = if first == "// fragment" {
-            format!("scene fragment {{\n{block}\n}}\n")
-        } else {
-            block.clone()
-        };
-        let checked = hotm::check_text(&world, "docs/language.md", &text);
-        let fragment_only_misses_keys = first == "// fragment"
-            && checked
-                .diagnostics
-                .iter()
-                .filter(|d| d.is_error())
-                .all(|d| d.code == hotm::Code::MissingKey);
-        if checked.has_errors() && !fragment_only_misses_keys {
-            failures.push(format!("block at line {line}:\n{}", checked.render(false)));
+            None if !errors.is_empty() => {
+                failures.push(format!("block at line {line}:\n{}", checked.render(false)));
+            }
+            None => {}
         }
     }
     assert!(
