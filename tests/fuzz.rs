@@ -175,6 +175,25 @@ fn runner(default_cases: u32) -> TestRunner {
     })
 }
 
+/// A runner with a fixed seed (`HOTM_FUZZ_SEED=N` picks another), so a run is reproducible:
+/// a failure found once is found again.
+fn seeded_runner(default_cases: u32) -> TestRunner {
+    let seed: u64 = std::env::var("HOTM_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(12);
+    let mut bytes = [0u8; 32];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    let config = runner(default_cases).config().clone();
+    TestRunner::new_with_rng(
+        config,
+        proptest::test_runner::TestRng::from_seed(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+            &bytes,
+        ),
+    )
+}
+
 /// Every diagnostic points inside its file at character boundaries, and the report renders.
 fn assert_well_formed(checked: &Checked) -> Result<(), TestCaseError> {
     for d in &checked.diagnostics {
@@ -367,4 +386,605 @@ fn seeds_are_valid() {
         let checked = check(seed);
         assert!(!checked.has_errors(), "{}", checked.render(false));
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Plan files: the compiled plans of the recipes in `recipes/`, mutated as JSON (fields, types,
+// magnitudes, removed keys and entries, emptied lists, wrong indices, the text itself), then
+// read as `hotm run PLAN.json` reads them: serde, `plan::validate`, the compile-time estimates
+// and limits (`compile::estimate`, `run_estimate`, `check_limits`), every property table at a
+// few temperatures and, for plans that validate and are small, the kernel itself: the octree
+// count, the discretization and the first time steps. Every stage runs under `catch_unwind`
+// and within a time bound; a failure prints the mutated plan JSON.
+
+use hotm::compile::{check_limits, estimate, run_estimate, Limits};
+use hotm::kernel::heat::parallel::Parallelism;
+use hotm::kernel::run::{run_on, Observer, RunOptions, StepView};
+use hotm::kernel::stepper::StepController;
+use serde_json::Value;
+use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Most segments a seed keeps (a case serializes and parses its plan: long scans only cost).
+const SEED_SEGMENTS: usize = 40;
+
+/// The longest a case may take, whatever its numbers. The slowest stages are bounded by
+/// design: the compile-time size estimate stops its lattice walk at a fixed budget (up to about
+/// 3 s on a plan asking for 1e10 nodes) and a kernel case of a mechanics plan takes about 0.6 s;
+/// the bound leaves room for a loaded machine.
+const CASE_TIME_LIMIT: Duration = Duration::from_secs(10);
+
+/// A case still running after this long is a hang: the watchdog prints its plan and ends the
+/// test process (a hung case would otherwise never return to be judged).
+const HANG_LIMIT: Duration = Duration::from_secs(60);
+
+/// Plans at most this large (estimated nodes, then counted octree nodes) go through the
+/// kernel; larger ones stop after the estimates (building them takes seconds).
+const KERNEL_NODES: u64 = 1000;
+
+/// Accepted steps a kernel case runs before it is stopped.
+const KERNEL_STEPS: usize = 2;
+
+/// One small valid plan in this many goes through the kernel (a kernel case costs 5-600 ms,
+/// the others microseconds).
+const KERNEL_EVERY: u32 = 4;
+
+/// Kernel cases per seed plan in a run of 10,000 cases (scaled with `HOTM_FUZZ_CASES`), and
+/// fewer for plans with mechanics (each of their steps runs hundreds of explicit substeps):
+/// what keeps the default run to seconds.
+const KERNEL_CASES_PER_SEED: u32 = 10;
+const KERNEL_CASES_PER_MECHANICS_SEED: u32 = 3;
+
+/// Which small valid plans go through the kernel: every `KERNEL_EVERY`-th, until its seed
+/// has had its share.
+struct KernelGate {
+    small_plans: u32,
+    per_seed: Vec<u32>,
+    scale: u32,
+}
+
+impl KernelGate {
+    fn new(seeds: usize, cases: u32) -> Self {
+        KernelGate {
+            small_plans: 0,
+            per_seed: vec![0; seeds],
+            scale: (cases / 10_000).max(1),
+        }
+    }
+
+    /// Whether this small valid plan (from seed `seed`) goes through the kernel.
+    fn admit(&mut self, seed: usize, plan: &hotm::Plan) -> bool {
+        self.small_plans += 1;
+        if self.small_plans % KERNEL_EVERY != 0 {
+            return false;
+        }
+        let mechanics = plan.physics.on.contains(&hotm::plan::Operator::Mechanics);
+        let share = self.scale
+            * if mechanics {
+                KERNEL_CASES_PER_MECHANICS_SEED
+            } else {
+                KERNEL_CASES_PER_SEED
+            };
+        if self.per_seed[seed] >= share {
+            return false;
+        }
+        self.per_seed[seed] += 1;
+        true
+    }
+}
+
+/// Every recipe of `recipes/` compiled (scene by scene), with its scan cut to `SEED_SEGMENTS`.
+fn plan_seeds() -> Vec<Value> {
+    let mut seeds = Vec::new();
+    let mut files: Vec<_> = std::fs::read_dir("recipes")
+        .unwrap()
+        .flatten()
+        .flat_map(|d| std::fs::read_dir(d.path()).into_iter().flatten().flatten())
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "amr"))
+        .collect();
+    files.sort();
+    for path in files {
+        let Ok(loaded) = hotm::load(&hotm::FsWorld, &path, &[]) else {
+            continue;
+        };
+        for scene in &loaded.recipe.scenes {
+            let (plan, _) = hotm::compile::compile_with(
+                &loaded.recipe,
+                Some(&scene.name.value),
+                &Limits::none(),
+            );
+            let Some(mut plan) = plan else { continue };
+            plan.scan.segments.truncate(SEED_SEGMENTS);
+            plan.scan.region_outlines_m.truncate(2);
+            seeds.push(serde_json::to_value(&plan).unwrap());
+        }
+    }
+    assert!(seeds.len() >= 15, "only {} plans compiled", seeds.len());
+    seeds
+}
+
+/// The pre-order numbers of the nodes of `v` (the root is node 0), grouped by field: the path
+/// of keys with list positions left out (`scan.segments.power_w` is one field however many
+/// segments there are), fields in the order first met.
+fn field_groups(v: &Value) -> Vec<Vec<usize>> {
+    fn walk(
+        v: &Value,
+        path: &mut String,
+        next: &mut usize,
+        index: &mut std::collections::HashMap<String, usize>,
+        groups: &mut Vec<Vec<usize>>,
+    ) {
+        let n = index.len();
+        let g = *index.entry(path.clone()).or_insert(n);
+        if g == groups.len() {
+            groups.push(Vec::new());
+        }
+        groups[g].push(*next);
+        *next += 1;
+        match v {
+            Value::Object(map) => {
+                for (key, child) in map {
+                    let len = path.len();
+                    path.push('.');
+                    path.push_str(key);
+                    walk(child, path, next, index, groups);
+                    path.truncate(len);
+                }
+            }
+            Value::Array(items) => {
+                let len = path.len();
+                path.push_str("[]");
+                for child in items {
+                    walk(child, path, next, index, groups);
+                }
+                path.truncate(len);
+            }
+            _ => {}
+        }
+    }
+    let mut groups = Vec::new();
+    walk(
+        v,
+        &mut String::new(),
+        &mut 0,
+        &mut Default::default(),
+        &mut groups,
+    );
+    groups
+}
+
+/// Node number `target` of `v` in pre-order, by walking (`seen` counts the nodes passed).
+fn nth_node<'a>(v: &'a mut Value, target: usize, seen: &mut usize) -> Option<&'a mut Value> {
+    if *seen == target {
+        return Some(v);
+    }
+    *seen += 1;
+    match v {
+        Value::Object(map) => map.values_mut().find_map(|c| nth_node(c, target, seen)),
+        Value::Array(items) => items.iter_mut().find_map(|c| nth_node(c, target, seen)),
+        _ => None,
+    }
+}
+
+/// Numbers a hand-edited or generated plan file may hold: signs, zeros, subnormals, huge
+/// values, integers at the edges of u16/u32/u64 and of exact f64 integers.
+const PLAN_NUMBERS: &[f64] = &[
+    0.0,
+    -0.0,
+    -1.0,
+    1.0,
+    0.5,
+    2.0,
+    3.0,
+    7.0,
+    -273.15,
+    1e-313,
+    5e-324,
+    2.2e-308,
+    1e-300,
+    1e-30,
+    1e-12,
+    1e-9,
+    1e-6,
+    1e-3,
+    1e3,
+    1e6,
+    65535.0,
+    65536.0,
+    4294967296.0,
+    9007199254740993.0,
+    1.8446744073709552e19,
+    1e30,
+    1e300,
+    f64::MAX,
+    -f64::MAX,
+];
+
+/// Words where the plan has names, kinds and enum values, and strings that look like numbers
+/// JSON cannot hold.
+const PLAN_WORDS: &[&str] = &[
+    "",
+    "box",
+    "sphere",
+    "conduction",
+    "laser",
+    "convection",
+    "radiation",
+    "latent_heat",
+    "phase_tracking",
+    "mechanics",
+    "gaussian",
+    "top_hat",
+    "fixed",
+    "roller",
+    "free",
+    "eagar_tsai",
+    "temperature",
+    "displacement",
+    "stress",
+    "side 50um",
+    "p",
+    "é🙂",
+    "NaN",
+    "Infinity",
+    "-inf",
+    "1e999",
+];
+
+#[derive(Clone, Debug)]
+enum PlanMutation {
+    /// A number from `PLAN_NUMBERS` at the node.
+    Number { node: usize, pick: usize },
+    /// The node's number times 10^exponent (or negated, for exponent 0).
+    Scale { node: usize, exponent: i32 },
+    /// The node's integer plus or minus a little (an index one past the end, a version off
+    /// by one).
+    Shift { node: usize, by: i64 },
+    /// Another type at the node: null, a bool, a string, an empty list or object.
+    Retype { node: usize, kind: usize },
+    /// A word from `PLAN_WORDS` at the node.
+    Word { node: usize, pick: usize },
+    /// An entry removed from the node (an object's key, a list's item).
+    Remove { node: usize },
+    /// An entry of the node's list repeated, or the list emptied.
+    Repeat { node: usize, clear: bool },
+}
+
+fn plan_mutation() -> impl Strategy<Value = PlanMutation> {
+    prop_oneof![
+        3 => (any::<usize>(), 0..PLAN_NUMBERS.len())
+            .prop_map(|(node, pick)| PlanMutation::Number { node, pick }),
+        3 => (any::<usize>(), -320i32..320).prop_map(|(node, exponent)| PlanMutation::Scale {
+            node,
+            exponent: if exponent.abs() > 40 { exponent } else { exponent / 10 },
+        }),
+        1 => (any::<usize>(), -3i64..4).prop_map(|(node, by)| PlanMutation::Shift { node, by }),
+        1 => (any::<usize>(), 0..5usize).prop_map(|(node, kind)| PlanMutation::Retype { node, kind }),
+        1 => (any::<usize>(), 0..PLAN_WORDS.len())
+            .prop_map(|(node, pick)| PlanMutation::Word { node, pick }),
+        1 => any::<usize>().prop_map(|node| PlanMutation::Remove { node }),
+        1 => (any::<usize>(), any::<bool>()).prop_map(|(node, clear)| PlanMutation::Repeat { node, clear }),
+    ]
+}
+
+/// Apply a mutation to the node it names: a field picked uniformly (so the plan's few scalar
+/// fields are hit as often as its long lists), then one of its instances.
+fn mutate_plan(plan: &mut Value, m: &PlanMutation) {
+    let groups = field_groups(plan);
+    fn node_at<'a>(plan: &'a mut Value, n: usize, groups: &[Vec<usize>]) -> Option<&'a mut Value> {
+        let group = &groups[n % groups.len()];
+        let target = group[(n / groups.len()) % group.len()];
+        let mut seen = 0;
+        nth_node(plan, target, &mut seen)
+    }
+    let nodes = &groups[..];
+    match *m {
+        PlanMutation::Number { node, pick } => {
+            if let Some(v) = node_at(plan, node, nodes) {
+                *v = serde_json::json!(PLAN_NUMBERS[pick]);
+            }
+        }
+        PlanMutation::Scale { node, exponent } => {
+            if let Some(v) = node_at(plan, node, nodes) {
+                if let Some(x) = v.as_f64() {
+                    let scaled = if exponent == 0 {
+                        -x
+                    } else {
+                        x * 10f64.powi(exponent)
+                    };
+                    // JSON has no infinity: an overflow becomes the largest float.
+                    *v = serde_json::json!(if scaled.is_finite() {
+                        scaled
+                    } else {
+                        f64::MAX.copysign(scaled)
+                    });
+                }
+            }
+        }
+        PlanMutation::Shift { node, by } => {
+            if let Some(v) = node_at(plan, node, nodes) {
+                if let Some(i) = v.as_u64() {
+                    *v = serde_json::json!(i as i64 + by);
+                }
+            }
+        }
+        PlanMutation::Retype { node, kind } => {
+            if let Some(v) = node_at(plan, node, nodes) {
+                *v = [
+                    Value::Null,
+                    Value::Bool(true),
+                    Value::String("x".into()),
+                    Value::Array(Vec::new()),
+                    Value::Object(Default::default()),
+                ][kind]
+                    .clone();
+            }
+        }
+        PlanMutation::Word { node, pick } => {
+            if let Some(v) = node_at(plan, node, nodes) {
+                *v = Value::String(PLAN_WORDS[pick].into());
+            }
+        }
+        // On a container node: remove one of its entries, repeat one, or empty it.
+        PlanMutation::Remove { node } | PlanMutation::Repeat { node, .. } => {
+            let Some(container) = node_at(plan, node, nodes) else {
+                return;
+            };
+            match (m, container) {
+                (PlanMutation::Remove { .. }, Value::Object(map)) => {
+                    if let Some(key) = map.keys().nth(node % map.len().max(1)).cloned() {
+                        map.remove(&key);
+                    }
+                }
+                (PlanMutation::Remove { .. }, Value::Array(items)) if !items.is_empty() => {
+                    let i = node % items.len();
+                    items.remove(i);
+                }
+                (PlanMutation::Repeat { clear: true, .. }, Value::Array(items)) => items.clear(),
+                (PlanMutation::Repeat { .. }, Value::Array(items)) if !items.is_empty() => {
+                    let i = node % items.len();
+                    let copy = items[i].clone();
+                    items.insert(i, copy);
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
+/// A text-level change of the serialized plan: truncated, or a number spelled as JSON cannot
+/// hold it (`1e999`, `NaN`).
+fn mangle_text(text: &str, how: usize, at: usize) -> String {
+    let at = boundary(text, at);
+    match how {
+        0 => text[..at].to_string(),
+        1 => format!("{}1e999{}", &text[..at], &text[at..]),
+        2 => text.replacen(": 0.", ": NaN", 1),
+        _ => text.to_string(),
+    }
+}
+
+/// What a stage of a case found when it did not panic.
+#[derive(Default)]
+struct Reached {
+    validated: bool,
+    kernel: bool,
+}
+
+/// The marker a kernel case's observer unwinds with to stop the run after `KERNEL_STEPS`
+/// (`resume_unwind` does not call the panic hook, so a planned stop prints nothing).
+struct StopRun;
+
+struct StopAfterSteps;
+
+impl Observer for StopAfterSteps {
+    fn on_step(&mut self, view: &StepView) {
+        if view.step >= KERNEL_STEPS {
+            resume_unwind(Box::new(StopRun));
+        }
+    }
+}
+
+/// The estimates and limits `hotm check` and `hotm run` apply, and every property table.
+fn exercise_estimates(plan: &hotm::Plan) -> Result<hotm::plan::Estimate, TestCaseError> {
+    let sizes = estimate(&plan.domain, &plan.resolution, &plan.scan.segments);
+    let run = run_estimate(plan, &sizes);
+    prop_assert!(
+        run.time_steps >= 0.0 && run.snapshots >= 0.0 && run.disk_bytes >= 0.0,
+        "{run:?}"
+    );
+    let _ = check_limits(plan, &Limits::default());
+    let _ = hotm::compile::memory::check_limit(plan, 1 << 30);
+    for m in &plan.materials {
+        for phase in [Some(&m.solid), Some(&m.liquid), m.gas.as_ref()]
+            .into_iter()
+            .flatten()
+        {
+            let tables = [
+                Some(&phase.density_kg_per_m3),
+                Some(&phase.conductivity_w_per_m_k),
+                Some(&phase.heat_capacity_j_per_kg_k),
+                phase.expansion_per_k.as_ref(),
+                phase.young_pa.as_ref(),
+                phase.poisson.as_ref(),
+                phase.viscosity_pa_s.as_ref(),
+                phase.yield_stress_pa.as_ref(),
+                phase.hardening_pa.as_ref(),
+            ];
+            for t in tables.into_iter().flatten() {
+                for temperature in [0.0, 293.0, m.solidus_k, 1e4] {
+                    prop_assert!(t.at(temperature).is_finite());
+                    prop_assert!(t.slope(temperature).is_finite());
+                }
+            }
+        }
+    }
+    Ok(sizes)
+}
+
+/// A small valid plan through the kernel as `hotm run` takes it: the octree count, the
+/// discretization, then the first `KERNEL_STEPS` steps (the end time cut to about two first
+/// steps, so a plan that ends sooner also measures and closes its ledger). Errors are fine;
+/// a panic is not.
+fn exercise_kernel(
+    plan: &hotm::Plan,
+    sizes: &hotm::plan::Estimate,
+    seed: usize,
+    gate: &mut KernelGate,
+) -> bool {
+    let small_limits = Limits {
+        memory_bytes: Some(1 << 30),
+        ..Limits::default()
+    };
+    let mut plan = plan.clone();
+    plan.estimate = sizes.clone();
+    if sizes.nodes > KERNEL_NODES || !check_limits(&plan, &small_limits).is_empty() {
+        return false;
+    }
+    if !gate.admit(seed, &plan) {
+        return false;
+    }
+    let Ok(counts) = hotm::kernel::build::estimate_counts(&plan) else {
+        return true;
+    };
+    if counts.nodes as u64 > KERNEL_NODES {
+        return false;
+    }
+    let options = hotm::kernel::build::BuildOptions::for_plan(&plan);
+    let Ok((disc, shapes)) = hotm::kernel::build::build(&plan, &options) else {
+        return true;
+    };
+    let (first_dt, _) = StepController::new(&plan).propose(&plan, 0.0);
+    if first_dt > 0.0 {
+        plan.time.end_s = plan.time.end_s.min(2.0 * first_dt);
+    }
+    let run_options = RunOptions {
+        parallelism: Parallelism::Serial,
+        ..RunOptions::default()
+    };
+    match catch_unwind(AssertUnwindSafe(|| {
+        run_on(&plan, &disc, &shapes, &run_options, &mut StopAfterSteps)
+    })) {
+        Ok(_) => {}
+        Err(payload) if payload.is::<StopRun>() => {}
+        Err(payload) => resume_unwind(payload),
+    }
+    true
+}
+
+/// One case: the mutated plan's text through every stage.
+fn plan_case(text: &str, seed: usize, gate: &mut KernelGate) -> Result<Reached, TestCaseError> {
+    let mut reached = Reached::default();
+    let Ok(plan) = serde_json::from_str::<hotm::Plan>(text) else {
+        return Ok(reached);
+    };
+    let found = hotm::plan::validate(&plan);
+    for d in &found {
+        prop_assert!(d.primary.is_none() && !d.plan_fields.is_empty(), "{d:?}");
+        prop_assert!(!d.message.is_empty());
+    }
+    if found.iter().any(|d| d.is_error()) {
+        return Ok(reached);
+    }
+    reached.validated = true;
+    let sizes = exercise_estimates(&plan)?;
+    reached.kernel = exercise_kernel(&plan, &sizes, seed, gate);
+    Ok(reached)
+}
+
+/// The case running now and when it started, for the watchdog.
+type Current = Arc<Mutex<Option<(Instant, String)>>>;
+
+/// A thread that ends the process, printing the plan, when a case runs past `HANG_LIMIT`.
+fn watchdog(current: &Current) {
+    let current = Arc::clone(current);
+    std::thread::spawn(move || loop {
+        std::thread::sleep(Duration::from_millis(200));
+        let guard = current.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((start, text)) = guard.as_ref() {
+            if start.elapsed() > HANG_LIMIT {
+                eprintln!("a mutated plan hung for more than {HANG_LIMIT:?}; its JSON:\n{text}");
+                std::process::exit(101);
+            }
+        }
+    });
+}
+
+#[test]
+fn mutated_plan_files_never_panic_or_hang() {
+    let seeds = plan_seeds();
+    // The seeds themselves read back and validate.
+    for seed in &seeds {
+        let text = serde_json::to_string(seed).unwrap();
+        let plan: hotm::Plan = serde_json::from_str(&text).unwrap();
+        let found = hotm::plan::validate(&plan);
+        assert!(!found.iter().any(|d| d.is_error()), "{found:#?}");
+    }
+    let strategy = (
+        0..seeds.len(),
+        proptest::collection::vec(plan_mutation(), 1..4),
+        (0..8usize, any::<usize>()),
+    );
+    let current: Current = Arc::new(Mutex::new(None));
+    watchdog(&current);
+    let (validated, kernel) = (std::cell::Cell::new(0u32), std::cell::Cell::new(0u32));
+    let mut runner = seeded_runner(10_000);
+    let gate = std::cell::RefCell::new(KernelGate::new(seeds.len(), runner.config().cases));
+    let started = Instant::now();
+    runner
+        .run(&strategy, |(seed, mutations, (how, at))| {
+            let mut plan = seeds[seed].clone();
+            for m in &mutations {
+                mutate_plan(&mut plan, m);
+            }
+            let text = mangle_text(&serde_json::to_string(&plan).unwrap(), how, at);
+            let start = Instant::now();
+            *current.lock().unwrap() = Some((start, text.clone()));
+            let outcome = catch_unwind(AssertUnwindSafe(|| {
+                plan_case(&text, seed, &mut gate.borrow_mut())
+            }));
+            *current.lock().unwrap() = None;
+            let reached = match outcome {
+                Ok(result) => result
+                    .map_err(|e| TestCaseError::fail(format!("{e}\nthe mutated plan:\n{text}")))?,
+                Err(payload) => {
+                    let message = payload
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
+                        .unwrap_or_default();
+                    return Err(TestCaseError::fail(format!(
+                        "panic: {message}\nthe mutated plan:\n{text}"
+                    )));
+                }
+            };
+            validated.set(validated.get() + reached.validated as u32);
+            kernel.set(kernel.get() + reached.kernel as u32);
+            prop_assert!(
+                start.elapsed() < CASE_TIME_LIMIT,
+                "a case took {:?}; the mutated plan:\n{text}",
+                start.elapsed()
+            );
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    eprintln!(
+        "mutated plans: {} validated, {} through the kernel, {:.1} s",
+        validated.get(),
+        kernel.get(),
+        started.elapsed().as_secs_f64()
+    );
+    // Enough mutated plans stay valid for the estimates and the kernel to be exercised.
+    assert!(
+        validated.get() > 1000,
+        "{} plans validated",
+        validated.get()
+    );
+    assert!(
+        kernel.get() > 40,
+        "{} plans reached the kernel",
+        kernel.get()
+    );
 }
