@@ -398,7 +398,7 @@ fn seeds_are_valid() {
 // and within a time bound; a failure prints the mutated plan JSON.
 
 use hotm::compile::{check_limits, estimate, run_estimate, Limits};
-use hotm::kernel::heat::parallel::Parallelism;
+use hotm::kernel::parallel::Parallelism;
 use hotm::kernel::run::{run_on, Observer, RunOptions, StepView};
 use hotm::kernel::stepper::StepController;
 use serde_json::Value;

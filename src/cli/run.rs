@@ -1,777 +1,199 @@
 //! `hotm run`: compile a recipe (or read a plan JSON and validate it, `plan::validate`), refuse
 //! a scene that would not fit in memory before allocating it, run the kernel with a progress
 //! bar on stderr, then write the summary (and, with `--out`, the plan, field snapshots, probe
-//! histories and the surface height) atomically.
-//!
-//! Exit codes: 0 ok, 1 recipe or plan errors or memory refusal, 2 usage errors, 3 numerical
-//! failure.
+//! histories, the solidification record, the surface height and the pictures) atomically.
 
-use hotm::compile::memory;
-use hotm::kernel::build::{build, estimate_counts, BuildOptions};
-use hotm::kernel::discretization::Discretization;
-use hotm::kernel::discretization::ShapeEvaluator;
-use hotm::kernel::run::{run_on, Observer, RunOptions, StepView};
-use hotm::measure::line::FieldProbe;
-use hotm::measure::melt_pool::{measurement_track, CentrelineSampling, MeltPool, Track};
+use super::args::{ProgressArgs, RecipeInput, ResourceLimits, ResultOutput};
+use super::load::load_plan;
+use super::output_folder::OutputFolder;
+use super::report::{self, cannot_write, kernel_error, Failed, Outcome, Problem};
+use super::run_observer::RunObserver;
+use super::run_pictures::{write_melt_pool_pictures, write_surface_height};
+use clap::Args;
+use hotm::compile::memory::format_bytes;
+use hotm::kernel::build::{build, estimate_counts};
+use hotm::kernel::run::{DiscretizationChoice, RunOptions};
+use hotm::measure::simulate_on;
 use hotm::output::atomic::write_atomic;
-use hotm::output::csv::{write_solidification_csv, ProbeHistory};
-use hotm::output::isotherm_velocity::isotherm_velocities;
-use hotm::output::melt_pool_png::{
-    draw_section, draw_top_marked, sample_grid, SectionMarks, TopMarks,
-};
-use hotm::output::probes_png::{draw_probe_history, MeltRange};
-use hotm::output::pvd::PvdSeries;
-use hotm::output::solidification::{
-    ObservedStep, SolidificationRecorder, SolidificationThresholds,
-};
 use hotm::output::summary::Summary;
-use hotm::output::surface_height::{sample_surface_height, write_surface_height_csv, PICTURE_PNG};
-use hotm::output::surface_height_png::draw_surface_height;
-use hotm::output::vtu::{names, phase_id, VtuPiece};
-use hotm::plan::{FieldVar, Plan};
-use hotm::{FsWorld, Override};
-use indicatif::{ProgressBar, ProgressStyle};
-use std::path::{Path, PathBuf};
+use hotm::plan::Plan;
+use hotm::Code;
 use std::time::Instant;
 
 /// Arguments of `hotm run`.
-pub struct RunArgs<'a> {
-    pub file: &'a Path,
-    pub overrides: &'a [Override],
-    pub scene: Option<&'a str>,
-    pub out: Option<&'a Path>,
-    pub json: bool,
-    pub threads: Option<usize>,
-    pub max_memory: Option<&'a str>,
-    pub color: bool,
+#[derive(Args)]
+#[command(mut_arg("file", |a| a.help("The recipe (`.amr`), or a plan JSON written by `hotm plan --json`")))]
+#[command(mut_arg("json", |a| a.help("Print the summary as JSON on stdout")))]
+#[command(mut_arg("out", |a| a.help(
+    "Folder for the summary, the plan, field snapshots, probe histories and pictures"
+)))]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub input: RecipeInput,
+    #[command(flatten)]
+    pub output: ResultOutput,
+    #[command(flatten)]
+    pub limits: ResourceLimits,
+    /// Print the run's profile and debug data on stderr after the run: the mechanics per
+    /// thermal step with its substep phase timings, the melt pool on the moved and the
+    /// reference body, the coupling and conduction assembly costs.
+    #[arg(long)]
+    pub profile: bool,
+    #[command(flatten)]
+    pub progress: ProgressArgs,
 }
 
-/// Run one recipe or plan; returns the exit code.
-pub fn run(args: &RunArgs) -> u8 {
+/// Run one recipe or plan.
+pub fn run(args: &RunArgs, color: bool) -> Outcome {
     let wall = Instant::now();
-    let plan = match load_plan(args.file, args.overrides, args.scene, args.color) {
-        Ok(plan) => plan,
-        Err(code) => return code,
-    };
-    let limit = match args.max_memory {
-        Some(text) => match memory::parse_size(text) {
-            Some(bytes) => Some(bytes),
-            None => {
-                eprintln!("error: `--max-memory {text}`: expected a size such as `16GB`, `800MiB` or a number of bytes");
-                return 2;
-            }
-        },
-        None => memory::default_limit_bytes(),
-    };
+    let overrides = args.input.overrides.parse()?;
+    let limit = args.limits.memory.bytes()?;
+    let plan = load_plan(&args.input, &overrides, color)?;
+    let out = args.output.out.as_deref();
     // The compiler's analytic estimate first: it needs no octree, so even `finest = 5 nm` on a
     // plate is refused at once with the estimate and the limit.
     let e = &plan.estimate;
-    if let Some(code) = refuse_over_limit(&plan, e.memory_bytes, e.nodes, e.material_points, limit)
-    {
-        return code;
-    }
-    let options = BuildOptions::for_plan(&plan);
-    // Then count the octree (cheap) (cheap) so a typo such as `finest = 5 nm` is refused before any
-    // large allocation.
-    let counts = match estimate_counts(&plan) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("error[kernel::discretization]: cannot sample the body: {e}");
-            eprintln!("  help: check the resolution (finest, coarsest, refine_within) against the domain size");
-            return 1;
-        }
-    };
-    let estimate_bytes = hotm::kernel::estimated_run_bytes(&counts, &options);
-    let (nodes, points) = (counts.nodes as u64, counts.material_points as u64);
-    if let Some(code) = refuse_over_limit(&plan, estimate_bytes, nodes, points, limit) {
-        return code;
-    }
-
-    let mut run_options = RunOptions {
-        threads: args.threads,
+    refuse_over_limit(&plan, e.memory_bytes, e.nodes, e.material_points, limit)?;
+    // The pool below is the run's one pool, sized by `--threads`: the kernel's own
+    // `RunOptions::threads` stays unset so it makes none.
+    let run_options = RunOptions {
+        profile: args.profile,
+        discretization: DiscretizationChoice::Lme,
         ..RunOptions::default()
     };
-    run_options.discretization = hotm::kernel::run::DiscretizationChoice::Lme;
-    let pool = match rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-    {
-        Ok(pool) => pool,
-        Err(e) => {
-            eprintln!("error: cannot start the thread pool: {e}");
-            return 2;
-        }
+    let options = run_options.build_options(&plan);
+    // Then count the octree (cheap) so a typo such as `finest = 5 nm` is refused before any
+    // large allocation.
+    let counts = estimate_counts(&plan).map_err(|e| {
+        Problem::new(Code::Discretization, format!("cannot sample the body: {e}"))
+            .help("check the resolution (finest, coarsest, refine_within) against the domain size")
+            .report()
+    })?;
+    let estimate_bytes = hotm::kernel::estimated_run_bytes(&counts, &options);
+    let (nodes, points) = (counts.nodes as u64, counts.material_points as u64);
+    refuse_over_limit(&plan, estimate_bytes, nodes, points, limit)?;
+
+    // The output folder before the build: one that cannot be written is refused now, not
+    // after the run.
+    let folder = match out {
+        Some(out) => Some(OutputFolder::prepare(out, "run").map_err(Problem::report)?),
+        None => None,
     };
+    let pool = args.limits.thread_pool()?;
     let build_start = Instant::now();
-    let built = pool.install(|| build(&plan, &options));
-    let (disc, shapes) = match built {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("error[kernel::discretization]: cannot build the shape functions: {e}");
-            eprintln!("  help: check the resolution and the LME gamma; a point outside its nodes' hull needs a wider support (smaller gamma)");
-            return 3;
-        }
-    };
+    let (disc, shapes) = pool.install(|| build(&plan, &options)).map_err(|e| {
+        Problem::new(
+            Code::Discretization,
+            format!("cannot build the shape functions: {e}"),
+        )
+        .help("check the resolution and the LME gamma; a point outside its nodes' hull needs a wider support (smaller gamma)")
+        .report()
+    })?;
     let discretize_s = build_start.elapsed().as_secs_f64();
 
-    let mut observer = match RunObserver::new(&plan, args.out, &disc) {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("error: cannot prepare outputs: {e}");
-            return 2;
+    let mut observer = RunObserver::new(
+        &plan,
+        out,
+        &disc,
+        run_options.parallelism,
+        args.progress.interval(),
+    )
+    .map_err(|e| Problem::new(Code::WriteFile, format!("cannot prepare outputs: {e}")).report())?;
+    let simulation =
+        pool.install(|| simulate_on(&plan, &disc, &shapes, &run_options, &mut observer));
+    observer.progress.finish();
+    let mut simulation = simulation.map_err(|e| {
+        let mut problem = kernel_error(&e);
+        if let Some(out) = out {
+            problem = problem.note(format!(
+                "outputs written so far in {} stay valid",
+                out.display()
+            ));
         }
-    };
-    let results = pool.install(|| run_on(&plan, &disc, &shapes, &run_options, &mut observer));
-    observer.progress.finish_and_clear();
-    let mut results = match results {
-        Ok(r) => r,
-        Err(e) => {
-            // A plan the kernel cannot run as given is the recipe's problem (exit 1); a
-            // failure during the time loop is numerical (exit 3).
-            let (kind, code) = match e {
-                hotm::kernel::run::KernelError::Numerical { .. } => ("numerical", 3),
-                _ => ("plan", 1),
-            };
-            eprintln!("error[kernel::{kind}]: {e}");
-            eprintln!("  help: {}", e.help());
-            if let Some(out) = args.out {
-                eprintln!("  outputs written so far in {} stay valid", out.display());
-            }
-            return code;
-        }
-    };
-    results.timings.discretize_s = discretize_s;
-    if let Err(e) = observer.finish() {
-        eprintln!("error: cannot write outputs: {e}");
-        return 2;
+        problem.report()
+    })?;
+    simulation.results.timings.discretize_s = discretize_s;
+    if let Some(profile) = simulation.results.profile.as_mut() {
+        profile.correction = shapes.correction_report().cloned();
     }
-    let summary = Summary::new(&plan, &results, wall.elapsed().as_secs_f64());
+    if args.profile {
+        super::profile::print_profile(&simulation);
+    }
+    observer.finish().map_err(|e| {
+        Problem::new(Code::WriteFile, format!("cannot write outputs: {e}")).report()
+    })?;
+    let summary = Summary::new(&plan, &simulation, wall.elapsed().as_secs_f64());
     let bad = summary.non_finite_fields();
     if !bad.is_empty() {
-        eprintln!(
-            "error[kernel::numerical]: the run produced non-finite values in {}",
-            bad.join(", ")
-        );
-        eprintln!("  help: this is a kernel bug or an unstable scene; rerun with smaller steps (`step {{ max_travel = 0.1 }}`) and report it");
-        return 3;
+        return Err(Problem::new(
+            Code::Numerical,
+            format!("the run produced non-finite values in {}", bad.join(", ")),
+        )
+        .help("this is a kernel bug or an unstable scene; rerun with smaller steps (`step { max_travel = 0.1 }`) and report it")
+        .report());
     }
-    let summary_json = match serde_json::to_string_pretty(&summary) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: cannot write the summary: {e}");
-            return 2;
-        }
-    };
-    if let (true, Some(out)) = (plan.outputs.surface_height, args.out) {
-        if let Err(e) = write_surface_height(&plan, &results, &disc, &shapes, out) {
-            eprintln!("error: cannot write the surface height: {e}");
-            return 2;
-        }
+    let summary_json = serde_json::to_string_pretty(&summary).map_err(|e| {
+        Problem::new(Code::WriteFile, format!("cannot write the summary: {e}")).report()
+    })?;
+    if let (true, Some(out)) = (plan.outputs.surface_height, out) {
+        write_surface_height(&plan, &simulation.results, &disc, &shapes, out).map_err(|e| {
+            Problem::new(
+                Code::WriteFile,
+                format!("cannot write the surface height: {e}"),
+            )
+            .report()
+        })?;
     }
-    if let (true, Some(out)) = (plan.outputs.pictures, args.out) {
-        let snapshot = observer.top_view.as_mut().and_then(|v| v.taken.take());
-        let melt_pool_pictures = write_melt_pool_pictures(
-            &plan,
-            &results,
-            &disc,
-            &shapes,
-            snapshot.as_ref().map(|(t, field)| (*t, field.as_slice())),
-            out,
-        );
-        if let Err(e) = melt_pool_pictures {
-            eprintln!("error: cannot write the melt-pool pictures: {e}");
-            return 2;
-        }
+    if let (true, Some(out)) = (plan.outputs.pictures, out) {
+        write_melt_pool_pictures(&plan, &simulation, &shapes, out).map_err(|e| {
+            Problem::new(
+                Code::WriteFile,
+                format!("cannot write the melt-pool pictures: {e}"),
+            )
+            .report()
+        })?;
     }
-    if let Some(out) = args.out {
+    if let Some(out) = out {
         let plan_json = serde_json::to_string_pretty(&plan).unwrap_or_default();
         for (name, text) in [("summary.json", &summary_json), ("plan.json", &plan_json)] {
-            if let Err(e) = write_atomic(&out.join(name), text.as_bytes()) {
-                eprintln!("error: cannot write {}: {e}", out.join(name).display());
-                return 2;
-            }
+            let path = out.join(name);
+            write_atomic(&path, text.as_bytes()).map_err(|e| cannot_write(&path, e).report())?;
         }
     }
-    if args.json {
-        println!("{summary_json}");
-    } else {
-        print!("{}", human_summary(&summary));
+    if let Some(folder) = folder {
+        folder.finish()?;
     }
-    0
+    if args.output.json {
+        report::print_stdout(&format!("{summary_json}\n"))?;
+    } else {
+        report::print_stdout(&human_summary(&summary))?;
+    }
+    Ok(())
 }
 
-/// Exit code 1 with the estimate and the limit when `bytes` exceeds the limit.
+/// The `amr::memory_limit` refusal, with the estimate and the limit, when `bytes` exceeds the
+/// limit.
 fn refuse_over_limit(
     plan: &Plan,
     bytes: u64,
     nodes: u64,
     points: u64,
     limit: Option<u64>,
-) -> Option<u8> {
-    let limit = limit?;
-    if bytes <= limit {
-        return None;
+) -> Result<(), Failed> {
+    match limit {
+        Some(limit) if bytes > limit => Err(Problem::new(
+            Code::MemoryLimit,
+            format!(
+                "scene `{}` needs an estimated {} ({nodes} nodes, {points} material points), more than the limit of {}",
+                plan.scene,
+                format_bytes(bytes),
+                format_bytes(limit)
+            ),
+        )
+        .help("coarsen `finest`, narrow `refine_within`, or raise the limit with `--max-memory`")
+        .report()),
+        _ => Ok(()),
     }
-    eprintln!(
-        "error[run::memory_limit]: scene `{}` needs an estimated {} ({nodes} nodes, {points} material points), more than the limit of {}",
-        plan.scene,
-        format_bytes(bytes),
-        format_bytes(limit)
-    );
-    eprintln!(
-        "  help: coarsen `finest`, narrow `refine_within`, or raise the limit with `--max-memory`"
-    );
-    Some(1)
-}
-
-/// A plan from a `.json` file (as `hotm plan --json` writes), or compiled from a recipe with
-/// `overrides` (diagnostics printed); the error is the exit code. Shared by `hotm run` and
-/// `hotm study`.
-pub(crate) fn load_plan(
-    file: &Path,
-    overrides: &[Override],
-    scene: Option<&str>,
-    color: bool,
-) -> Result<Plan, u8> {
-    if file.extension().is_some_and(|e| e == "json") {
-        let text = std::fs::read_to_string(file).map_err(|e| {
-            eprintln!("error: cannot read {}: {e}", file.display());
-            2u8
-        })?;
-        if !overrides.is_empty() {
-            eprintln!("error: `--set` applies to recipes; a plan file has no `let`s to override");
-            return Err(2);
-        }
-        let plan = serde_json::from_str::<Plan>(&text).map_err(|e| {
-            eprintln!(
-                "error[plan::invalid]: {} is not a hotm plan: {e}",
-                file.display()
-            );
-            1u8
-        })?;
-        // A plan file is input like a recipe: the checks the compiler runs on what it compiled.
-        let found = hotm::plan::validate(&plan);
-        eprint!("{}", hotm::render(&found, &hotm::Sources::default(), color));
-        if hotm::diagnostic::has_errors(&found) {
-            return Err(1);
-        }
-        return Ok(plan);
-    }
-    let compiled = hotm::compile_file(&FsWorld, file, overrides, scene).map_err(|e| {
-        eprintln!("error: {e}");
-        2u8
-    })?;
-    eprint!(
-        "{}",
-        hotm::render(&compiled.diagnostics, &compiled.sources, color)
-    );
-    compiled.plan.ok_or(1)
-}
-
-/// Progress bar, field snapshots and probe histories, fed by the time loop.
-struct RunObserver {
-    progress: ProgressBar,
-    end_s: f64,
-    fields: Option<FieldWriter>,
-    probes: Option<ProbeWriter>,
-    solidification: Option<SolidificationWriter>,
-    top_view: Option<TopViewSnapshot>,
-    error: Option<String>,
-}
-
-/// The nodal temperatures at the melt-pool length measurement (`pictures()`): the first
-/// accepted step at or after the measurement track's end (or the run's end), the same rule
-/// and tolerance as the kernel's in-situ measurement, so the top view shows the pool the
-/// length was measured on; `write_melt_pool_pictures` marks L and W only when the times agree.
-struct TopViewSnapshot {
-    measure_time_s: f64,
-    tolerance_s: f64,
-    taken: Option<(f64, Vec<f64>)>,
-}
-
-/// Melt and solidification record per material point (`output { solidification() }`).
-struct SolidificationWriter {
-    path: PathBuf,
-    recorder: SolidificationRecorder,
-    positions: Vec<[f64; 3]>,
-    temperature: Vec<f64>,
-    gradient: Vec<[f64; 3]>,
-    /// Neighbour radius of the isotherm-velocity fit, m (0.75 finest spacings: about two
-    /// material points each way; see `output::isotherm_velocity`).
-    velocity_radius_m: f64,
-    mirror_y0: bool,
-}
-
-impl SolidificationWriter {
-    /// Point temperatures and gradients from the nodal field, then one recorder step.
-    fn observe(&mut self, view: &StepView) -> Result<(), String> {
-        let sup = &view.discretization.point_supports;
-        sup.interpolate(view.temperature_k, &mut self.temperature);
-        sup.gradient_of(view.temperature_k, &mut self.gradient);
-        self.recorder
-            .observe(&ObservedStep {
-                time_s: view.time_s,
-                temperature_k: &self.temperature,
-                temperature_gradient_k_per_m: &self.gradient,
-            })
-            .map_err(|e| e.to_string())
-    }
-}
-
-struct FieldWriter {
-    series: PvdSeries,
-    every_s: f64,
-    next_s: f64,
-    count: usize,
-    solidus_k: f64,
-    liquidus_k: f64,
-    point_temperature: Vec<f64>,
-    point_peak: Vec<f64>,
-    /// What `fields(vars = ...)` asks for (temperature is always written).
-    vars: Vec<FieldVar>,
-}
-
-struct ProbeWriter {
-    path: PathBuf,
-    /// `probes.png`, its melting range and title, when the plan asks for pictures.
-    picture: Option<(PathBuf, MeltRange, String)>,
-    history: ProbeHistory,
-    positions: Vec<[f64; 3]>,
-    scratch: Vec<(u32, f64)>,
-    values: Vec<f64>,
-}
-
-impl RunObserver {
-    fn new(plan: &Plan, out: Option<&Path>, disc: &Discretization) -> Result<RunObserver, String> {
-        let progress = ProgressBar::new(1000);
-        progress.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:30} {msg} (ETA {eta})",
-            )
-            .map_err(|e| e.to_string())?,
-        );
-        let material = &plan.materials[plan.domain.material];
-        let fields = match (&plan.outputs.fields, out) {
-            (Some(f), Some(out)) => Some(FieldWriter {
-                series: PvdSeries::new(&out.join("fields.pvd")),
-                every_s: f.every_s,
-                next_s: 0.0,
-                count: 0,
-                solidus_k: material.solidus_k,
-                liquidus_k: material.liquidus_k,
-                point_temperature: vec![0.0; disc.points.position.len()],
-                point_peak: vec![0.0; disc.points.position.len()],
-                vars: f.vars.clone(),
-            }),
-            _ => None,
-        };
-        let probes = match (plan.outputs.probes.is_empty(), out) {
-            (false, Some(out)) => {
-                let names: Vec<&str> = plan
-                    .outputs
-                    .probes
-                    .iter()
-                    .map(|p| p.name.as_str())
-                    .collect();
-                let melt = MeltRange {
-                    solidus_k: material.solidus_k,
-                    liquidus_k: material.liquidus_k,
-                };
-                let title = format!("{}: temperature at the probes", plan.scene);
-                Some(ProbeWriter {
-                    path: out.join("probes.csv"),
-                    picture: plan
-                        .outputs
-                        .pictures
-                        .then(|| (out.join("probes.png"), melt, title)),
-                    history: ProbeHistory::new(&names).map_err(|e| e.to_string())?,
-                    positions: plan.outputs.probes.iter().map(|p| p.position_m).collect(),
-                    scratch: Vec::new(),
-                    values: vec![0.0; names.len()],
-                })
-            }
-            _ => None,
-        };
-        let solidification = match (plan.outputs.solidification, out) {
-            (true, Some(out)) => {
-                let n = disc.points.position.len();
-                let thresholds = SolidificationThresholds {
-                    solidus_k: material.solidus_k,
-                    liquidus_k: material.liquidus_k,
-                };
-                Some(SolidificationWriter {
-                    path: out.join("solidification.csv"),
-                    recorder: SolidificationRecorder::new(n, thresholds)
-                        .map_err(|e| e.to_string())?,
-                    positions: disc.points.position.clone(),
-                    temperature: vec![0.0; n],
-                    gradient: vec![[0.0; 3]; n],
-                    velocity_radius_m: 0.75 * plan.resolution.finest_m,
-                    mirror_y0: plan.domain.symmetric_about_y0,
-                })
-            }
-            _ => None,
-        };
-        let top_view = match (plan.outputs.pictures, measurement_track(plan)) {
-            (true, Some(track)) => Some(TopViewSnapshot {
-                measure_time_s: track.end_s.min(plan.time.end_s),
-                tolerance_s: 1e-12 * plan.time.end_s,
-                taken: None,
-            }),
-            _ => None,
-        };
-        Ok(RunObserver {
-            progress,
-            end_s: plan.time.end_s,
-            fields,
-            probes,
-            solidification,
-            top_view,
-            error: None,
-        })
-    }
-
-    fn finish(&mut self) -> Result<(), String> {
-        if let Some(e) = self.error.take() {
-            return Err(e);
-        }
-        if let Some(p) = &self.probes {
-            p.history.write_csv(&p.path).map_err(|e| e.to_string())?;
-            if let Some((path, melt, title)) = &p.picture {
-                draw_probe_history(&p.history, *melt, title)
-                    .and_then(|c| c.write_png(path))
-                    .map_err(|e| format!("probes.png: {e}"))?;
-            }
-        }
-        if let Some(s) = &self.solidification {
-            let velocities =
-                isotherm_velocities(&s.positions, &s.recorder, s.velocity_radius_m, s.mirror_y0);
-            write_solidification_csv(&s.path, &s.positions, &s.recorder, &velocities)
-                .map_err(|e| e.to_string())?;
-        }
-        Ok(())
-    }
-}
-
-impl Observer for RunObserver {
-    fn on_step(&mut self, view: &StepView) {
-        let fraction = (view.time_s / self.end_s).clamp(0.0, 1.0);
-        self.progress.set_position((fraction * 1000.0) as u64);
-        self.progress.set_message(format!(
-            "t = {:.3} ms of {:.3} ms, step {}",
-            view.time_s * 1e3,
-            self.end_s * 1e3,
-            view.step
-        ));
-        if self.error.is_some() {
-            return;
-        }
-        if let Some(p) = &mut self.probes {
-            for (i, x) in p.positions.iter().enumerate() {
-                p.values[i] = match view.shapes.values_at(*x, &mut p.scratch) {
-                    Ok(()) => p
-                        .scratch
-                        .iter()
-                        .map(|&(a, n)| n * view.temperature_k[a as usize])
-                        .sum(),
-                    Err(_) => f64::NAN,
-                };
-            }
-            if let Err(e) = p.history.record(view.time_s, &p.values) {
-                self.error = Some(e.to_string());
-            }
-        }
-        if let Some(snapshot) = &mut self.top_view {
-            let due = view.time_s >= snapshot.measure_time_s - snapshot.tolerance_s;
-            if snapshot.taken.is_none() && due {
-                snapshot.taken = Some((view.time_s, view.temperature_k.to_vec()));
-            }
-        }
-        if let Some(s) = &mut self.solidification {
-            if let Err(e) = s.observe(view) {
-                self.error = Some(e);
-            }
-        }
-        if let Some(f) = &mut self.fields {
-            let last = view.time_s >= self.end_s * (1.0 - 1e-12);
-            if view.time_s + 1e-15 >= f.next_s || last {
-                if let Err(e) = f.write(view) {
-                    self.error = Some(e);
-                }
-                f.next_s += f.every_s;
-                while f.next_s <= view.time_s {
-                    f.next_s += f.every_s;
-                }
-            }
-        }
-    }
-}
-
-impl FieldWriter {
-    /// One snapshot: the material points (part 0, `fields_NNNNN.vtu`: temperature, and what
-    /// `vars` asks of peak temperature, phase, melt-pool flag, von Mises stress, pressure,
-    /// Young's modulus) and, when `vars` asks for displacement, the nodes (part 1,
-    /// `nodes_NNNNN.vtu`: temperature and displacement). Both at reference positions.
-    fn write(&mut self, view: &StepView) -> Result<(), String> {
-        let wants = |v: FieldVar| self.vars.contains(&v);
-        let sup = &view.discretization.point_supports;
-        sup.interpolate(view.temperature_k, &mut self.point_temperature);
-        sup.interpolate(view.peak_temperature_k, &mut self.point_peak);
-        let phase: Vec<u8> = self
-            .point_temperature
-            .iter()
-            .map(|&t| phase_id(t, self.solidus_k, self.liquidus_k))
-            .collect();
-        let melt: Vec<u8> = self
-            .point_temperature
-            .iter()
-            .map(|&t| u8::from(t >= self.solidus_k))
-            .collect();
-        let mech = view.mechanics;
-        // `plan::validate` refused mechanical vars without mechanics, so a None here only
-        // means nothing mechanical was asked.
-        let per_point = |f: fn(&hotm::kernel::mechanics::Mechanics, usize) -> f64| -> Vec<f64> {
-            match mech {
-                Some(m) => (0..m.points.len()).map(|p| f(m, p)).collect(),
-                None => Vec::new(),
-            }
-        };
-        let von_mises = per_point(|m, p| m.point_von_mises(p));
-        let pressure = per_point(|m, p| m.point_pressure(p));
-        let young = per_point(|m, p| m.point_young(p));
-        let plastic_strain = per_point(|m, p| m.points[p].plastic_strain);
-
-        let mut scalars: Vec<(&str, &[f64])> =
-            vec![(names::TEMPERATURE_K, &self.point_temperature)];
-        if wants(FieldVar::PeakTemperature) {
-            scalars.push((names::PEAK_TEMPERATURE_K, &self.point_peak));
-        }
-        if mech.is_some() {
-            if wants(FieldVar::Stress) {
-                scalars.push((names::VON_MISES_PA, &von_mises));
-            }
-            if wants(FieldVar::Pressure) {
-                scalars.push((names::PRESSURE_PA, &pressure));
-            }
-            if wants(FieldVar::Young) {
-                scalars.push((names::YOUNG_PA, &young));
-            }
-            if wants(FieldVar::PlasticStrain) {
-                scalars.push((names::PLASTIC_STRAIN, &plastic_strain));
-            }
-        }
-        let mut uint8s: Vec<(&str, &[u8])> = Vec::new();
-        if wants(FieldVar::Phase) {
-            uint8s.push((names::PHASE, &phase));
-        }
-        if wants(FieldVar::MeltPool) {
-            uint8s.push((names::MELT_POOL, &melt));
-        }
-        let piece = VtuPiece {
-            points: &view.discretization.points.position,
-            scalars: &scalars,
-            vectors: &[],
-            int32s: &[],
-            uint8s: &uint8s,
-            time_s: Some(view.time_s),
-        };
-        let file = format!("fields_{:05}.vtu", self.count);
-        self.series
-            .write_snapshot(view.time_s, 0, &file, &piece)
-            .map_err(|e| e.to_string())?;
-        if let (Some(m), true) = (mech, wants(FieldVar::Displacement)) {
-            let node_scalars: [(&str, &[f64]); 1] = [(names::TEMPERATURE_K, view.temperature_k)];
-            let node_vectors: [(&str, &[[f64; 3]]); 1] =
-                [(names::DISPLACEMENT_M, &m.displacement_m)];
-            let nodes = VtuPiece {
-                points: &view.discretization.nodes.position,
-                scalars: &node_scalars,
-                vectors: &node_vectors,
-                int32s: &[],
-                uint8s: &[],
-                time_s: Some(view.time_s),
-            };
-            let file = format!("nodes_{:05}.vtu", self.count);
-            self.series
-                .write_snapshot(view.time_s, 1, &file, &nodes)
-                .map_err(|e| e.to_string())?;
-        }
-        self.count += 1;
-        Ok(())
-    }
-}
-
-/// `surface-height.csv` and `surface-height-across.csv` (u_z of the top face at the end of
-/// the run along and across the measurement track, through the shape functions) and, with
-/// `pictures()`, `surface-height.png`.
-fn write_surface_height(
-    plan: &Plan,
-    results: &hotm::kernel::run::RunResults,
-    disc: &Discretization,
-    shapes: &dyn ShapeEvaluator,
-    out: &Path,
-) -> Result<(), String> {
-    let height = sample_surface_height(
-        plan,
-        shapes,
-        disc.nodes.position.len(),
-        &results.displacement_m,
-        results.end_time_s,
-    )
-    .map_err(|e| e.to_string())?;
-    write_surface_height_csv(out, &height).map_err(|e| e.to_string())?;
-    if plan.outputs.pictures {
-        let title = format!(
-            "{}: surface height change at t = {:.3} ms",
-            plan.scene,
-            height.time_s * 1e3
-        );
-        draw_surface_height(&height, &title)
-            .and_then(|c| c.write_png(&out.join(PICTURE_PNG)))
-            .map_err(|e| format!("{PICTURE_PNG}: {e}"))?;
-    }
-    Ok(())
-}
-
-/// `melt-pool-section.png` (peak temperature on the measurement section x = const, with the
-/// isotherm and the measured width and depth) and `melt-pool-top.png` (final temperature on
-/// the surface around the end of the scan), sampled from the nodal fields with the shape
-/// functions. Without a melt-pool measurement there is no section or isotherm to draw.
-fn write_melt_pool_pictures(
-    plan: &Plan,
-    results: &hotm::kernel::run::RunResults,
-    disc: &Discretization,
-    shapes: &dyn ShapeEvaluator,
-    snapshot: Option<(f64, &[f64])>,
-    out: &Path,
-) -> Result<(), String> {
-    let (Some(pool), Some(_)) = (&results.melt_pool, &plan.outputs.melt_pool) else {
-        return Ok(());
-    };
-    let (lo, hi) = plan.domain.shape.bounds();
-    let symmetric = plan.domain.symmetric_about_y0;
-    let mut scratch = Vec::new();
-    // Nodal field at x through the shape functions; NaN outside the body. A symmetric plan
-    // holds y >= 0 only: the other half is its mirror image.
-    let mut sample = |field: &[f64], mut x: [f64; 3]| -> f64 {
-        if symmetric {
-            x[1] = x[1].abs();
-        }
-        match shapes.values_at(x, &mut scratch) {
-            Ok(()) if !scratch.is_empty() => scratch
-                .iter()
-                .map(|&(a, n)| n * field.get(a as usize).copied().unwrap_or(f64::NAN))
-                .sum(),
-            _ => f64::NAN,
-        }
-    };
-    let y_lo_body = if symmetric { -hi[1] } else { lo[1] };
-    let top_z = hi[2];
-    // A box a little larger than the pool (at least 100 um), clipped to the body.
-    let half_y = (pool.width_m).max(100e-6);
-    let depth = (2.0 * pool.depth_m).max(100e-6);
-    let (y0, y1) = ((-half_y).max(y_lo_body), half_y.min(hi[1]));
-    let (z0, z1) = ((top_z - depth).max(lo[2]), top_z);
-    let section_x = pool.section_m[0];
-    let nudge = 1e-9; // keep samples strictly inside the body's top face
-    let section = sample_grid([y0, z0], [y1, z1], 161, 81, |p| {
-        let z = p[1].min(top_z - nudge);
-        sample(&results.peak_field_k, [section_x, p[0], z])
-    })
-    .map_err(|e| e.to_string())?;
-    let marks = SectionMarks {
-        centre_m: [pool.section_m[1], top_z],
-        width_m: pool.width_m,
-        depth_m: pool.depth_m,
-    };
-    let title = format!(
-        "{}: section x = {:.0} µm, peak T",
-        plan.scene,
-        section_x * 1e6
-    );
-    draw_section(&section, pool.isotherm_k, Some(marks), &title)
-        .and_then(|c| c.write_png(&out.join("melt-pool-section.png")))
-        .map_err(|e| e.to_string())?;
-
-    // Top view at the length measurement: the snapshot the observer took at that step (the
-    // end state only if there is none), around the beam there, with L and W marked.
-    // A snapshot at another time (the kernel's rule changed?) is still drawn, unmarked, with
-    // its own time in the title; only the measurement's own step gets the L and W marks.
-    let (top_time_s, top_field) = snapshot.unwrap_or((results.end_time_s, &results.temperature_k));
-    let at_measurement =
-        (top_time_s - pool.length_time_s).abs() <= 1e-12 * plan.time.end_s.max(1e-30);
-    let track = measurement_track(plan);
-    let beam = track.map_or(pool.section_m, |tr| {
-        let f = ((top_time_s - tr.start_s) / (tr.end_s - tr.start_s)).clamp(0.0, 1.0);
-        tr.at(f)
-    });
-    let reach = (1.5 * pool.length_m).max(pool.width_m).max(200e-6);
-    let (x0, x1) = (
-        (beam[0] - reach).max(lo[0]),
-        (beam[0] + 0.5 * reach).min(hi[0]),
-    );
-    let (ty0, ty1) = (
-        (beam[1] - 0.5 * reach).max(y_lo_body),
-        (beam[1] + 0.5 * reach).min(hi[1]),
-    );
-    let top = sample_grid([x0, ty0], [x1, ty1], 201, 101, |p| {
-        sample(top_field, [p[0], p[1], top_z - nudge])
-    })
-    .map_err(|e| e.to_string())?;
-    let marks = track
-        .filter(|_| at_measurement)
-        .and_then(|tr| length_ends(plan, disc, shapes, top_field, &tr, top_time_s, pool));
-    let title = format!(
-        "{}: surface T at t = {:.3} ms",
-        plan.scene,
-        top_time_s * 1e3
-    );
-    draw_top_marked(&top, pool.isotherm_k, marks, &title)
-        .and_then(|c| c.write_png(&out.join("melt-pool-top.png")))
-        .map_err(|e| e.to_string())
-}
-
-/// Rear and front of the measured centreline length on `field` at `time_s`, found again with
-/// the kernel's rule (`measure::melt_pool::centreline_extent` around the beam on the track, a
-/// sampling step of an eighth of the finest node spacing, at the top surface), for marking
-/// the top view. None when the pool has no length there.
-fn length_ends(
-    plan: &Plan,
-    disc: &Discretization,
-    shapes: &dyn ShapeEvaluator,
-    field: &[f64],
-    track: &Track,
-    time_s: f64,
-    pool: &MeltPool,
-) -> Option<TopMarks> {
-    let min_spacing = disc
-        .nodes
-        .spacing
-        .iter()
-        .copied()
-        .fold(f64::INFINITY, f64::min);
-    // The kernel's own sampling, so the marks follow its rule exactly.
-    let sampling = CentrelineSampling::new(plan, min_spacing);
-    let beam = sampling.beam_at(plan, track, time_s);
-    let mut probe = FieldProbe::new(shapes, field);
-    let (length, rear, front, _) =
-        sampling.extent_at(plan, &mut probe, track, time_s, pool.isotherm_k);
-    if length <= 0.0 {
-        return None;
-    }
-    let at = |s: f64| {
-        [
-            beam[0] + s * track.direction[0],
-            beam[1] + s * track.direction[1],
-        ]
-    };
-    Some(TopMarks {
-        rear_m: at(rear),
-        front_m: at(front),
-        length_m: length,
-        width_m: pool.width_m,
-        section_m: [pool.section_m[0], pool.section_m[1]],
-    })
 }
 
 fn human_summary(s: &Summary) -> String {
@@ -833,15 +255,4 @@ fn human_summary(s: &Summary) -> String {
         let _ = writeln!(out, "  warning: {w}");
     }
     out
-}
-
-fn format_bytes(b: u64) -> String {
-    let b = b as f64;
-    if b >= 1e9 {
-        format!("{:.2} GB", b / 1e9)
-    } else if b >= 1e6 {
-        format!("{:.1} MB", b / 1e6)
-    } else {
-        format!("{:.0} kB", b / 1e3)
-    }
 }

@@ -16,51 +16,35 @@
 //! surface points on the six faces (n^2 Gauss points per boundary leaf face, areas summing to
 //! each face's area, face id) and `surface_supports` (values only, from the face-restricted
 //! LME, so a surface point is supported by nodes of its own face only: see `kernel::lme`).
-//! Nodes on a face of the box carry that face's coordinate exactly, so `x == min` or
-//! `x == max` (no tolerance) tells which nodes a fixed temperature applies to.
+//! Nodes on a face of the box carry that face's coordinate exactly, so `nodes_on_face` (the
+//! mechanical face conditions) compares with no tolerance; `flux::fixed_temperature` picks a
+//! fixed face's nodes within 1e-9 times the box's largest side.
 //!
-//! The support build runs over blocks of points, serially or with rayon (`Parallelism`); each
-//! thread reuses one `lme::Scratch`, so no allocation happens per point, and both paths give
-//! bit-identical results (tested).
+//! The support build runs over blocks of points, serially or with rayon (`Parallelism`, the
+//! run's choice through `RunOptions::build_options`); each thread reuses one `lme::Scratch`,
+//! so no allocation happens per point, and both paths give bit-identical results (tested).
 //!
-//! # Defaults, and the measurements behind them
+//! # Defaults
 //!
-//! gamma = 10 (`lme::DEFAULT_GAMMA`, chosen on the Eagar-Tsai melt pool: the most accurate and
-//! the cheapest of 1.8-10; the support is the leaf's own nodes), 2 Gauss points per cell edge,
-//! one transition cell per level, plain Gauss points in transition leaves. The table below is
-//! the earlier study at gamma 1.8-4 (`tests/lme_conduction.rs` prints it with gamma 5 and 10
-//! too: at 10 the uniform 16^3 errors are e_L2 2.7e-3, e_H1 3.0e-2, patch exact). Measured on steady
-//! conduction with a manufactured solution and on the linear patch test, uniform grids and
-//! graded octrees (`tests/lme_conduction.rs`; `HOTM_LONG=1` prints the whole table):
-//!
-//! | gamma, tol, n | uniform 16^3: e_L2, e_H1, patch e_H1 | octree (8 roots, 2 levels): e_L2, e_H1, patch e_H1 | nbrs/pt |
-//! | --- | --- | --- | --- |
-//! | 1.8, 1e-4, 1 | 3.8e-3, 4.0e-3, 1.8e-4 | 2.0e-2, 1.2e-1, 1.1e-1 (CG 965 its) | 63 |
-//! | **1.8, 1e-4, 2** | 2.8e-3, 1.1e-2, 1.7e-4 | 8.5e-3, 3.3e-2, 1.9e-2 | 57 |
-//! | 1.8, 1e-4, 3 | 2.9e-3, 8.5e-3, 2.3e-5 | 8.1e-3, 2.6e-2, 5.1e-3 | 58 |
-//! | 1.8, 1e-6, 2 | 2.7e-3, 1.1e-2, 2.0e-4 | 8.4e-3, 3.3e-2, 1.9e-2 | 102 |
-//! | 3.0, 1e-6, 2 | 2.5e-3, 2.6e-2, 7.4e-7 | 6.3e-3, 4.4e-2, 2.1e-2 | 46 |
-//!
-//! So: one point per cell (the paper's barycentres) is fine on uniform grids but fails on
-//! octrees (patch test 11 %, near-singular conduction matrix); 2 points per edge fixes that,
-//! 3 per edge gains little beyond the patch test for 3.4x the points; tol 1e-6 costs 1.8x the
-//! neighbours for nothing; gamma 3 has 20 % fewer neighbours but a 30 % larger H1 error.
-//! L2 converges at order 2.0 on uniform grids. The floor on graded octrees (patch-test H1
-//! error ~2 % that does not shrink under refinement) is the Gauss quadrature of the LME
-//! functions in transition leaves; `TransitionQuadrature::Subcells` cuts it to 0.5 % at 3.7x
-//! the support entries of case A. The variationally consistent gradient correction
-//! (`GradientCorrection::VariationallyConsistent`, `lme::correction`) removes it: patch test
-//! exact to the solver tolerance, manufactured H1 error 3.3e-2 -> 2.5e-2 on the graded octree;
-//! it is off by default because it adds 35-110 % to the build (see `CORRECTION_TOLERANCE`).
+//! * gamma = 10 (`lme::DEFAULT_GAMMA`): the support is the leaf's own nodes
+//!   (docs/decisions/0001-lme-gamma.md).
+//! * 2 Gauss points per cell edge (`DEFAULT_POINTS_PER_CELL_EDGE`), one transition cell per
+//!   level, plain Gauss points in transition leaves (`TransitionQuadrature::Leaf`)
+//!   (docs/decisions/0004-points-per-cell-edge.md).
+//! * No gradient correction (`GradientCorrection::None`)
+//!   (docs/decisions/0005-gradient-correction-off.md).
 
 use crate::kernel::discretization::{Discretization, EvalError, ShapeEvaluator, Supports};
+use crate::kernel::lme::correction::CorrectionReport;
 use crate::kernel::lme::{
     LmeFailure, LmeParams, LocalSpacing, Scratch, ShapeFunctions, Want, MIN_SUPPORT_REACH,
 };
+use crate::kernel::parallel::Parallelism;
 use crate::kernel::points::{
     self, gauss, octree::Octree, spacing::SpacingField, Geometry, TransitionQuadrature,
 };
 use crate::plan::Plan;
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// Default material points per cell edge (n^3 per leaf).
@@ -76,27 +60,16 @@ pub enum GradientCorrection {
     /// Exact gradients of the LME functions.
     None,
     /// Corrected so the point quadrature passes the linear patch test (to the relative
-    /// tolerance of the correction's conjugate gradients, see `CORRECTION_TOLERANCE` for the
-    /// measured accuracy and cost). Not the default yet: it adds 35-110 % to the build time.
+    /// tolerance of the correction's conjugate gradients). Off by default:
+    /// docs/decisions/0005-gradient-correction-off.md.
     VariationallyConsistent { relative_tolerance: f64 },
 }
 
-/// Suggested relative tolerance of the gradient correction's conjugate gradients. Measured on
-/// the graded octree of `tests/lme_conduction.rs` (8 roots, 6308 nodes), patch-test H1 error
-/// 1.9e-2 uncorrected: tolerance 0.3 -> 3.7e-3 (5 iterations), 0.1 -> 1.5e-3 (21), 1e-3 ->
-/// 1.8e-5 (107), 1e-8 -> 1.8e-10 (218); the manufactured-solution H1 error is 2.5e-2 for all
-/// of them (3.3e-2 uncorrected). On AM-Bench case A, 0.1 takes 5 iterations, 2.2 s under load
-/// (the base build took 6 s under the same load); the Eagar-Tsai box 16 iterations, 6.7 s.
+/// Suggested relative tolerance of the gradient correction's conjugate gradients.
+/// Chosen by measurement: docs/decisions/0005-gradient-correction-off.md.
 pub const CORRECTION_TOLERANCE: f64 = 0.1;
 /// ... or after this many iterations (then the build fails: the correction did not converge).
 pub const CORRECTION_MAX_ITERATIONS: usize = 3000;
-
-/// Serial reference path or rayon's thread pool.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Parallelism {
-    Serial,
-    Rayon,
-}
 
 /// Everything `build` needs besides the plan's geometry.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,6 +85,7 @@ pub struct BuildOptions {
     pub gradient_correction: GradientCorrection,
     /// Refuse octrees with more cells than this.
     pub max_cells: usize,
+    /// Serial reference loops or rayon (a run passes its own, `RunOptions::build_options`).
     pub parallelism: Parallelism,
 }
 
@@ -209,14 +183,12 @@ pub struct Counts {
 impl Counts {
     /// Estimated support entries of the material points: the nodes in a ball of radius
     /// R = h sqrt(-ln tol / gamma) on a unit lattice, times 1.2 for the transition leaves
-    /// (whose points see finer nodes). Measured (gamma 1.8, tol 1e-4, 48 in the plain ball):
-    /// 51 per point on the `tests/points_plan.rs` case and 62.3 on the Eagar-Tsai box at
-    /// h = 20 um, against 58 estimated.
+    /// (whose points see finer nodes), at least 9 a point.
+    /// Chosen by measurement: docs/decisions/0025-memory-estimate.md.
     pub fn estimated_support_entries(&self, lme: &LmeParams) -> u64 {
         let reach = (-lme.tolerance.ln() / lme.gamma).sqrt();
-        // The leaf's own nodes always join (8 corners, plus hanging nodes at transitions):
-        // measured 8.5 a point at gamma 10 (R = 1 h) on the Eagar-Tsai box, against 5 from
-        // the ball alone.
+        // The leaf's own nodes always join the ball's, so the floor of 9 a point is the
+        // leaf's 8 corners plus the hanging nodes at transitions.
         let per_point = (1.2 * 4.0 / 3.0 * std::f64::consts::PI * reach.powi(3)).max(9.0);
         (per_point * self.material_points as f64).ceil() as u64
     }
@@ -311,7 +283,7 @@ pub fn build_geometry(
         geometry.max_m,
         options.lme,
     );
-    let spacing = |x: [f64; 3]| sampling.spacing.at(&tree, x);
+    let spacing = |x: DVec3| sampling.spacing.at(&tree, x);
     let point_supports = supports(
         &shape,
         &sampling.points.position,
@@ -339,6 +311,7 @@ pub fn build_geometry(
         surface: sampling.surface.clone(),
         surface_supports,
     };
+    let mut correction = None;
     if let GradientCorrection::VariationallyConsistent { relative_tolerance } =
         options.gradient_correction
     {
@@ -349,9 +322,7 @@ pub fn build_geometry(
             CORRECTION_MAX_ITERATIONS,
         )
         .map_err(BuildError::Correction)?;
-        if std::env::var("HOTM_DEBUG_CORRECTION").is_ok() {
-            eprintln!("{report:?}");
-        }
+        correction = Some(report);
     }
     let spacing = sampling.spacing;
     Ok((
@@ -360,23 +331,24 @@ pub fn build_geometry(
             tree,
             shape,
             spacing,
+            correction,
         },
     ))
 }
 
-fn failure(kind: &'static str, index: usize, x: [f64; 3], reason: LmeFailure) -> BuildError {
+fn failure(kind: &'static str, index: usize, x: DVec3, reason: LmeFailure) -> BuildError {
     BuildError::ShapeFunctions {
         kind,
         index,
-        x: x[0],
-        y: x[1],
-        z: x[2],
+        x: x.x,
+        y: x.y,
+        z: x.z,
         reason,
     }
 }
 
 /// The spacing field at a point.
-pub type SpacingFn<'a> = dyn Fn([f64; 3]) -> LocalSpacing + Sync + 'a;
+pub type SpacingFn<'a> = dyn Fn(DVec3) -> LocalSpacing + Sync + 'a;
 
 /// CSR supports of all points, serially or in parallel (bit-identical results).
 ///
@@ -386,7 +358,7 @@ pub type SpacingFn<'a> = dyn Fn([f64; 3]) -> LocalSpacing + Sync + 'a;
 /// `Scratch`.
 pub fn supports(
     shape: &ShapeFunctions,
-    position: &[[f64; 3]],
+    position: &[DVec3],
     spacing: &SpacingFn,
     want: Want,
     parallelism: Parallelism,
@@ -437,14 +409,14 @@ pub fn supports(
     let with_gradients = want == Want::ValuesAndGradients;
     let mut node = vec![0u32; total];
     let mut value = vec![0.0f64; total];
-    let mut gradient = vec![[0.0f64; 3]; if with_gradients { total } else { 0 }];
+    let mut gradient = vec![DVec3::ZERO; if with_gradients { total } else { 0 }];
     // Pass 2: split the arrays into one disjoint slice per block and fill them.
     struct Slot<'a> {
         range: std::ops::Range<usize>,
         found: &'a [u32],
         node: &'a mut [u32],
         value: &'a mut [f64],
-        gradient: &'a mut [[f64; 3]],
+        gradient: &'a mut [DVec3],
     }
     let mut slots: Vec<Slot> = Vec::with_capacity(ranges.len());
     {
@@ -522,9 +494,17 @@ pub struct LmeEvaluator {
     tree: Octree,
     shape: ShapeFunctions,
     spacing: SpacingField,
+    /// How the build's gradient correction went (None when it made none).
+    correction: Option<CorrectionReport>,
 }
 
 impl LmeEvaluator {
+    /// The build's gradient correction report (`GradientCorrection::VariationallyConsistent`;
+    /// None without a correction).
+    pub fn correction_report(&self) -> Option<&CorrectionReport> {
+        self.correction.as_ref()
+    }
+
     pub fn octree(&self) -> &Octree {
         &self.tree
     }
@@ -534,34 +514,29 @@ impl LmeEvaluator {
     }
 
     /// The continuous spacing field h(x) at a point of the body, m (see `points::spacing`).
-    pub fn spacing_at(&self, x_m: [f64; 3]) -> f64 {
+    pub fn spacing_at(&self, x_m: DVec3) -> f64 {
         self.spacing.at(&self.tree, x_m).h_m
     }
 
     /// The full local spacing the build used at `x_m` (h, grad h, reach, hull box), for
     /// re-solving shape functions at moved points (`kernel::mechanics::reconnect`).
-    pub fn local_spacing_at(&self, x_m: [f64; 3]) -> LocalSpacing {
+    pub fn local_spacing_at(&self, x_m: DVec3) -> LocalSpacing {
         self.spacing.at(&self.tree, x_m)
     }
 
     /// Values (and, for interior points, gradients) at `x_m` into `scratch` (see
     /// `ShapeFunctions::evaluate`).
-    pub fn evaluate(
-        &self,
-        x_m: [f64; 3],
-        want: Want,
-        scratch: &mut Scratch,
-    ) -> Result<(), EvalError> {
+    pub fn evaluate(&self, x_m: DVec3, want: Want, scratch: &mut Scratch) -> Result<(), EvalError> {
         let (lo, hi) = (self.shape.box_min_m, self.shape.box_max_m);
-        if x_m.iter().any(|c| !c.is_finite()) {
-            return Err(EvalError::Outside(x_m[0], x_m[1], x_m[2]));
+        if !x_m.is_finite() {
+            return Err(EvalError::Outside(x_m.x, x_m.y, x_m.z));
         }
         let h = self.spacing_at(x_m);
         let slack = FACE_SNAP_FRACTION * h;
         let mut x = x_m;
         for a in 0..3 {
             if x[a] < lo[a] - slack || x[a] > hi[a] + slack {
-                return Err(EvalError::Outside(x_m[0], x_m[1], x_m[2]));
+                return Err(EvalError::Outside(x_m.x, x_m.y, x_m.z));
             }
             if x[a] - lo[a] <= slack {
                 x[a] = lo[a];
@@ -571,7 +546,7 @@ impl LmeEvaluator {
         }
         self.shape
             .evaluate(x, &self.spacing.at(&self.tree, x), want, scratch)
-            .map_err(|e| EvalError::NotConverged(x_m[0], x_m[1], x_m[2], e.to_string()))
+            .map_err(|e| EvalError::NotConverged(x_m.x, x_m.y, x_m.z, e.to_string()))
     }
 }
 
@@ -580,7 +555,7 @@ thread_local! {
 }
 
 impl ShapeEvaluator for LmeEvaluator {
-    fn values_at(&self, x_m: [f64; 3], out: &mut Vec<(u32, f64)>) -> Result<(), EvalError> {
+    fn values_at(&self, x_m: DVec3, out: &mut Vec<(u32, f64)>) -> Result<(), EvalError> {
         out.clear();
         SCRATCH.with(|cell| {
             let mut scratch = cell.borrow_mut();
@@ -596,7 +571,7 @@ impl ShapeEvaluator for LmeEvaluator {
         })
     }
 
-    fn lme_spacing_at(&self, x_m: [f64; 3]) -> Option<LocalSpacing> {
+    fn lme_spacing_at(&self, x_m: DVec3) -> Option<LocalSpacing> {
         Some(self.local_spacing_at(x_m))
     }
 
@@ -648,9 +623,9 @@ pub fn node_entries(supports: &Supports, n_nodes: usize) -> NodeEntries {
 /// Indices of the nodes lying on one face of the box `[min_m, max_m]` (exact comparison: the
 /// octree puts face nodes exactly on the face).
 pub fn nodes_on_face(
-    position: &[[f64; 3]],
-    min_m: [f64; 3],
-    max_m: [f64; 3],
+    position: &[DVec3],
+    min_m: DVec3,
+    max_m: DVec3,
     face: crate::kernel::discretization::FaceId,
 ) -> Vec<u32> {
     let axis = face as usize / 2;

@@ -10,12 +10,11 @@
 //! [`super::solidification::SolidificationEvent::velocity_m_per_s`], for any moving isotherm
 //! (Sethian, *Level Set Methods and Fast Marching Methods*, 1999, the arrival-time form). The
 //! point-wise `|dT/dt| / G` needs the cooling rate at the crossing from the point's own
-//! history, which a run with a few steps per pool length samples poorly: on the Eagar-Tsai
-//! recipe (30 steps, 3-4 steps while a point is molten) it reached 1.65 times the scan speed,
-//! impossible on a steady pool where `V = v cos(theta) <= v`. The crossing times themselves are
-//! much better determined, and a neighbour fit of their gradient uses many of them:
-//! on that recipe no point exceeds the scan speed by more than 3 % and the error against the
-//! exact Eagar-Tsai value has a median of 8 % of the scan speed (tests/cli_run.rs).
+//! history, which a run with a few steps per pool length samples poorly: it can exceed the
+//! scan speed, impossible on a steady pool where `V = v cos(theta) <= v`. The crossing times
+//! themselves are much better determined, and a neighbour fit of their gradient uses many of
+//! them (tests/cli_run.rs checks it on the Eagar-Tsai recipe).
+//! Chosen by measurement: docs/decisions/0026-solidification-velocity-isotherm-fit.md.
 //!
 //! # How
 //!
@@ -31,12 +30,13 @@
 //! get a two-sided fit. `V` is `None` for a point that did not solidify, whose fitted
 //! gradient is zero, or that has a still-molten point within the fit's radius at the end of
 //! the record (the isotherm has not passed all its neighbours yet, so the fit would be
-//! one-sided in time: on the Eagar-Tsai recipe such edge points gave up to 2.5 v).
+//! one-sided in time and overestimate V).
 //!
 //! Cost: one kd-tree query and a 3x3 eigen-decomposition per solidified point.
 
 use super::solidification::SolidificationRecorder;
 use crate::kernel::search::KdTree;
+use glam::DVec3;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 /// Fewest neighbours (the point included) for a fit.
@@ -49,7 +49,7 @@ const FLAT_FRACTION: f64 = 0.05;
 
 /// Isotherm velocity per point (indexed like the recorder's points), m/s.
 pub fn isotherm_velocities(
-    positions_m: &[[f64; 3]],
+    positions_m: &[DVec3],
     recorder: &SolidificationRecorder,
     radius_m: f64,
     mirror_y0: bool,
@@ -59,22 +59,23 @@ pub fn isotherm_velocities(
         return velocities;
     }
     // Solidified points (and their mirror images): position, melt time, solidification time.
-    let mut cloud: Vec<([f64; 3], f64, f64)> = Vec::with_capacity(recorder.n_solidified());
+    let mirror = |p: DVec3| DVec3::new(p.x, -p.y, p.z);
+    let mut cloud: Vec<(DVec3, f64, f64)> = Vec::with_capacity(recorder.n_solidified());
     for (point_idx, event) in recorder.solidified() {
         let times = (event.melt_time_s, event.solidification_time_s);
         let p = positions_m[point_idx];
         cloud.push((p, times.0, times.1));
-        if mirror_y0 && p[1] != 0.0 {
-            cloud.push(([p[0], -p[1], p[2]], times.0, times.1));
+        if mirror_y0 && p.y != 0.0 {
+            cloud.push((mirror(p), times.0, times.1));
         }
     }
     let tree = KdTree::new(&cloud.iter().map(|c| c.0).collect::<Vec<_>>());
-    let mut molten: Vec<[f64; 3]> = Vec::with_capacity(recorder.n_still_molten());
-    for (point_idx, p) in positions_m.iter().enumerate() {
+    let mut molten: Vec<DVec3> = Vec::with_capacity(recorder.n_still_molten());
+    for (point_idx, &p) in positions_m.iter().enumerate() {
         if recorder.is_still_molten(point_idx) {
-            molten.push(*p);
-            if mirror_y0 && p[1] != 0.0 {
-                molten.push([p[0], -p[1], p[2]]);
+            molten.push(p);
+            if mirror_y0 && p.y != 0.0 {
+                molten.push(mirror(p));
             }
         }
     }
@@ -117,7 +118,7 @@ pub fn isotherm_velocities(
 /// time, solidification time), and whether the points span three dimensions. None with fewer
 /// than two distinct points.
 fn arrival_time_gradient(
-    points: &[([f64; 3], f64, f64)],
+    points: &[(DVec3, f64, f64)],
     radius_m: f64,
 ) -> Option<(Vector3<f64>, bool)> {
     if points.len() < 2 {
@@ -127,14 +128,14 @@ fn arrival_time_gradient(
     let mean_x = points
         .iter()
         .fold(Vector3::zeros(), |acc: Vector3<f64>, p| {
-            acc + Vector3::from(p.0)
+            acc + Vector3::from(p.0.to_array())
         })
         / n;
     let mean_t = points.iter().map(|p| p.2).sum::<f64>() / n;
     let mut covariance = Matrix3::zeros();
     let mut cross = Vector3::zeros();
     for (x, _, t) in points {
-        let d = Vector3::from(*x) - mean_x;
+        let d = Vector3::from(x.to_array()) - mean_x;
         covariance += d * d.transpose();
         cross += d * (t - mean_t);
     }

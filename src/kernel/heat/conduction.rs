@@ -8,8 +8,9 @@
 //! (see `ConductionMode`); `tests/heat_solver.rs` checks they agree.
 
 use super::index::InverseIndex;
-use super::parallel::{self, Parallelism};
 use crate::kernel::discretization::Discretization;
+use crate::kernel::parallel::{self, Parallelism};
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// How the conduction operator is applied.
@@ -21,9 +22,8 @@ pub enum ConductionMode {
     /// Node-node CSR matrix, re-assembled when conductivities change.
     Assembled,
     /// Assembled when the conductivities are fixed within a step (constant k, or k predicted
-    /// once per step) and the matrix fits in 1 GiB, matrix-free otherwise. Measured on the Q1
-    /// fixture (8 points per cell, 27 entries per row): assembled 1.0-1.4 us per node per step,
-    /// matrix-free 16 (tests/heat_parallel.rs, `conduction_mode_cost_table`).
+    /// once per step) and the matrix fits in 1 GiB, matrix-free otherwise.
+    /// Chosen by measurement: docs/decisions/0011-conduction-assembly-mode.md.
     #[default]
     Auto,
 }
@@ -48,9 +48,9 @@ pub struct Conduction {
     pub conductance: Vec<f64>,
     /// grad N_a(x_p) in node-major order, aligned with `index` entries: the node-side gather
     /// then streams through memory instead of jumping through the point-major supports
-    /// (measured 3-5x faster products on LME supports of ~80 nodes per point).
-    node_gradient: Vec<[f64; 3]>,
-    gradient: Vec<[f64; 3]>,
+    /// (docs/decisions/0011-conduction-assembly-mode.md).
+    node_gradient: Vec<DVec3>,
+    gradient: Vec<DVec3>,
     assembled: Option<CsrMatrix>,
     assembled_valid: bool,
     /// Rows whose values must be refilled (their points' conductance changed since the last
@@ -81,7 +81,7 @@ impl Conduction {
             index,
             node_gradient,
             conductance: vec![0.0; n_points],
-            gradient: vec![[0.0; 3]; n_points],
+            gradient: vec![DVec3::ZERO; n_points],
             assembled: None,
             assembled_valid: false,
             row_dirty: vec![false; disc.nodes.position.len()],
@@ -170,10 +170,9 @@ impl Conduction {
         let n_nodes = disc.nodes.position.len();
         if self.assembled.is_none() {
             // Pattern: each node couples to every node of every point in its support. A node
-            // meets each column once per shared point (~400 times on LME supports), so the
-            // columns are deduplicated with a per-thread stamp array and only the distinct
-            // ones sorted (measured on the Eagar-Tsai box, LME h = 20 um, gamma 4, 3.7 M
-            // entries: setup, pattern and values, 1.6 s -> 0.7-1.0 s under load).
+            // meets each column once per shared point, so the columns are deduplicated with a
+            // per-thread stamp array and only the distinct ones sorted
+            // (docs/decisions/0011-conduction-assembly-mode.md).
             let index = &self.index;
             let rows: Vec<Vec<u32>> = (0..n_nodes)
                 .into_par_iter()
@@ -236,9 +235,7 @@ impl Conduction {
                 let ga = node_gradient[e];
                 let kv = conductance[p];
                 for k in sup.row(p) {
-                    let gb = sup.gradient[k];
-                    row[marker[sup.node[k] as usize] as usize] +=
-                        kv * (ga[0] * gb[0] + ga[1] * gb[1] + ga[2] * gb[2]);
+                    row[marker[sup.node[k] as usize] as usize] += kv * ga.dot(sup.gradient[k]);
                 }
             }
         };
@@ -270,9 +267,9 @@ impl Conduction {
     }
 
     /// Estimated entries of the assembled matrix: the exact row lengths of about 2000 evenly
-    /// spread nodes, scaled to all nodes (a few percent of the pattern build). Replaces the
-    /// bound sum_p n_p^2, which counts each pair once per shared point: on the Eagar-Tsai box
-    /// (h = 20 um, LME gamma 3, 10.3k nodes) it exceeded 1 GiB for a 3.7 M-entry matrix.
+    /// spread nodes, scaled to all nodes (a few percent of the pattern build); the bound
+    /// sum_p n_p^2 would count each pair once per shared point
+    /// (docs/decisions/0011-conduction-assembly-mode.md).
     pub fn estimated_entries(&self, disc: &Discretization) -> usize {
         let sup = &disc.point_supports;
         let n_nodes = disc.nodes.position.len();
@@ -327,23 +324,17 @@ impl Conduction {
         let sup = &disc.point_supports;
         let conductance = &self.conductance;
         parallel::fill_with(par, &mut self.gradient, |p| {
-            let mut g = [0.0; 3];
+            let mut g = DVec3::ZERO;
             for k in sup.row(p) {
-                let (gk, xk) = (sup.gradient[k], x[sup.node[k] as usize]);
-                g[0] += gk[0] * xk;
-                g[1] += gk[1] * xk;
-                g[2] += gk[2] * xk;
+                g += sup.gradient[k] * x[sup.node[k] as usize];
             }
-            let kv = conductance[p];
-            [kv * g[0], kv * g[1], kv * g[2]]
+            conductance[p] * g
         });
         let (index, gradient, node_gradient) = (&self.index, &self.gradient, &self.node_gradient);
         parallel::fill(par, y, |a| {
             let mut s = 0.0;
             for e in index.range(a) {
-                let ga = node_gradient[e];
-                let g = gradient[index.row[e] as usize];
-                s += ga[0] * g[0] + ga[1] * g[1] + ga[2] * g[2];
+                s += node_gradient[e].dot(gradient[index.row[e] as usize]);
             }
             s
         });
@@ -355,9 +346,8 @@ impl Conduction {
             self.index
                 .range(a)
                 .map(|e| {
-                    let g = self.node_gradient[e];
                     self.conductance[self.index.row[e] as usize]
-                        * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
+                        * self.node_gradient[e].length_squared()
                 })
                 .sum()
         });

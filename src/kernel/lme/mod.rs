@@ -1,5 +1,5 @@
-//! Local maximum-entropy (LME) shape functions (Arroyo & Ortiz, IJNME 65, 2006; HOTM.md
-//! section 2), with the box boundary handled through the weak Kronecker-delta property.
+//! Local maximum-entropy (LME) shape functions (Arroyo & Ortiz, IJNME 65, 2006;
+//! docs/method.md section 2), with the box boundary handled through the weak Kronecker-delta property.
 //!
 //! For an evaluation point x with spacing h and neighbour nodes x_a (all nodes within the
 //! support radius R = h sqrt(-ln tol / gamma)), in scaled coordinates d_a = (x - x_a) / h:
@@ -15,7 +15,7 @@
 //! The second gradient term (m = sum N |d|^2, c = sum N d (|d|^2 - m)) is the derivative
 //! through beta(x) = gamma / h(x)^2 when the spacing h varies continuously in space
 //! (`points::spacing`); it vanishes for constant h. One beta per evaluation point, never per
-//! node (HOTM.md section 2: a per-node beta breaks the simple formula).
+//! node (docs/method.md section 2: a per-node beta breaks the simple formula).
 //!
 //! Newton on lambda (dimensionless, lambda h in the unscaled form): start at 0, subtract the
 //! largest exponent before `exp`, stop at |r| <= 1e-12 (i.e. 1e-12 h), backtracking line search
@@ -30,34 +30,34 @@
 //! corner node alone (N = 1). This is the exact limit, and it is what the boundary fluxes and
 //! fixed temperatures need. Gradients are computed for interior (3D) points only.
 //!
-//! Defaults (`DEFAULT_GAMMA`, `DEFAULT_TOLERANCE`) were chosen by the measurements described
-//! in `kernel::build`.
+//! Defaults: docs/decisions/0001-lme-gamma.md, docs/decisions/0002-lme-support-tolerance.md.
 
 pub mod correction;
 
 use crate::kernel::search::KdTree;
+use glam::DVec3;
 use nalgebra::{SMatrix, SVector};
 
 /// Default locality parameter gamma (beta = gamma / h^2), dimensionless. At 10 (with the
 /// support floor of `LmeParams::for_gamma`) a point's support is its own leaf's nodes.
-/// Measured on the Eagar-Tsai recipe (`recipes/verify/eagar-tsai.amr`, `--set gamma=G`, one
-/// thread, 2026-12-14): at 14.2 um, largest L/W/D error 3.54 / 1.85 / 0.44 / 0.24 % for gamma
-/// 1.8 / 3 / 5 / 10, with 31.9 / 6.0 / 1.27 / 0.39 M conduction entries and 57 / 14 / 4.1 /
-/// 1.6 s; at 28 um 16.4 / 9.7 / 4.3 / 3.6 %. Wider supports smear the steep gradient under the
-/// beam (the depth error grows with the support), so 10 is both the most accurate and the
-/// cheapest. On smooth steady conduction gamma 1.8 has the smaller H1 error (1.1e-2 against
-/// 3.0e-2 on a uniform 16^3 grid, `tests/lme_conduction.rs` study); the L2 errors are equal.
+/// Wider supports smear the steep gradient under the beam (the depth error grows with the
+/// support), so 10 is both the most accurate and the cheapest on the melt pool; smooth fields
+/// have the larger H1 error.
+/// Chosen by measurement: docs/decisions/0001-lme-gamma.md.
 pub const DEFAULT_GAMMA: f64 = 10.0;
 /// Default support tolerance: nodes whose Gaussian prior weight exp(-gamma |d|^2) would be
-/// below this are left out (R = h sqrt(-ln tol / gamma)).
+/// below this are left out (R = h sqrt(-ln tol / gamma)). `LmeParams::for_gamma` lowers it
+/// to exp(-gamma) above gamma = ln 1e4 = 9.2, so at the default gamma 10 the tolerance in
+/// effect is exp(-10) = 4.5e-5 (R = 1 h).
+/// Chosen by measurement: docs/decisions/0002-lme-support-tolerance.md.
 pub const DEFAULT_TOLERANCE: f64 = 1e-4;
 
 /// Newton stops at |r| <= this (times h).
 pub const RESIDUAL_TOLERANCE: f64 = 1e-12;
 /// Line search is used while |r| > this (times h).
 const LINE_SEARCH_ABOVE: f64 = 1e-4;
-/// |lambda| h beyond this means the point is outside its nodes' hull. HOTM.md gives 50 for
-/// nodes at spacing h; next to a finer leaf (2:1 balance, near-cube cells) the closest node
+/// |lambda| h beyond this means the point is outside its nodes' hull. The design note gives
+/// 50 for nodes at spacing h (docs/method.md section 2); next to a finer leaf (2:1 balance, near-cube cells) the closest node
 /// layer can sit at h / 3, and a point within 1e-9 h of a face then needs |lambda| h up to
 /// about 3 ln(3e9) = 65, so the limit is 100. A point outside the hull still fails within a
 /// dozen iterations (each step moves lambda h by up to `MAX_STEP`).
@@ -259,11 +259,11 @@ pub struct LocalSpacing {
     /// h, m.
     pub h_m: f64,
     /// grad h, dimensionless.
-    pub gradient: [f64; 3],
+    pub gradient: DVec3,
     /// Spacing the support radius is computed from, m.
     pub reach_m: f64,
     /// (min, max) corners of a box whose nodes always join the support, m.
-    pub hull_box_m: Option<([f64; 3], [f64; 3])>,
+    pub hull_box_m: Option<(DVec3, DVec3)>,
 }
 
 impl LocalSpacing {
@@ -271,7 +271,7 @@ impl LocalSpacing {
     pub fn uniform(h_m: f64) -> LocalSpacing {
         LocalSpacing {
             h_m,
-            gradient: [0.0; 3],
+            gradient: DVec3::ZERO,
             reach_m: h_m,
             hull_box_m: None,
         }
@@ -296,14 +296,10 @@ impl Default for LmeParams {
 /// Smallest support radius, in units of h, that `for_gamma` allows (the nearest-neighbour
 /// distance of the node lattice). The hull is not this radius's job: the nodes of the point's
 /// own leaf always join its support (`points::spacing`, `LocalSpacing::hull_box_m`).
-///
-/// Measured on the Eagar-Tsai recipe (h = 20 um, refine_within 70 um, 6,590 nodes): gamma 5
-/// with the former floor 1.9 h (tol 1.4e-8) stores 2.75 M conduction entries (418 a row);
-/// with tol 1e-4 (R = 1.36 h) 0.60 M (91 a row), and L, W, D change by <= 0.02 % (the weights
-/// cut are below 1e-4 of the largest). At gamma >= 10 with this floor the support is the
-/// leaf's own nodes (8.5 a point, 27.6 entries a row): on a uniform leaf LME over its 8 corners
-/// is exactly trilinear (the prior and the exponential family both factor over the axes), so
+/// At gamma >= 10 with this floor the support is the leaf's own nodes: on a uniform leaf LME
+/// over its 8 corners is exactly trilinear (the prior and the exponential family both factor over the axes), so
 /// the discretization meets Q1 there, and differs from it only at the 2:1 transitions.
+/// Chosen by measurement: docs/decisions/0002-lme-support-tolerance.md.
 pub const MIN_SUPPORT_REACH: f64 = 1.0;
 
 impl LmeParams {
@@ -325,11 +321,12 @@ pub struct Scratch {
     /// N_a of the last evaluation, aligned with `node`.
     pub value: Vec<f64>,
     /// grad N_a, 1/m, aligned with `node` (filled only when gradients were asked for).
-    pub gradient: Vec<[f64; 3]>,
+    pub gradient: Vec<DVec3>,
     /// Newton iterations of the last evaluation.
     pub iterations: usize,
     candidates: Vec<u32>,
     stack: Vec<u32>,
+    // Scaled offsets per dimension, as the arrays of the dimension-generic `solve`.
     d3: Vec<[f64; 3]>,
     d2: Vec<[f64; 2]>,
     d1: Vec<[f64; 1]>,
@@ -346,17 +343,17 @@ pub enum Want {
 #[derive(Clone, Debug)]
 pub struct ShapeFunctions {
     pub params: LmeParams,
-    pub box_min_m: [f64; 3],
-    pub box_max_m: [f64; 3],
-    position: Vec<[f64; 3]>,
+    pub box_min_m: DVec3,
+    pub box_max_m: DVec3,
+    position: Vec<DVec3>,
     tree: KdTree,
 }
 
 impl ShapeFunctions {
     pub fn new(
-        node_position: &[[f64; 3]],
-        box_min_m: [f64; 3],
-        box_max_m: [f64; 3],
+        node_position: &[DVec3],
+        box_min_m: DVec3,
+        box_max_m: DVec3,
         params: LmeParams,
     ) -> ShapeFunctions {
         ShapeFunctions {
@@ -368,7 +365,7 @@ impl ShapeFunctions {
         }
     }
 
-    pub fn node_positions(&self) -> &[[f64; 3]] {
+    pub fn node_positions(&self) -> &[DVec3] {
         &self.position
     }
 
@@ -383,16 +380,17 @@ impl ShapeFunctions {
     /// it leaves in `scratch.node` is the row length `evaluate` will produce.
     pub fn find_support(
         &self,
-        x_m: [f64; 3],
+        x_m: DVec3,
         spacing: &LocalSpacing,
         scratch: &mut Scratch,
     ) -> Result<[Option<f64>; 3], LmeFailure> {
         let h_m = spacing.h_m;
-        if x_m.iter().any(|c| !c.is_finite())
-            || !(h_m.is_finite() && h_m > 0.0)
-            || !spacing.reach_m.is_finite()
-            || spacing.gradient.iter().any(|g| !g.is_finite())
-        {
+        let finite = x_m.is_finite()
+            && h_m.is_finite()
+            && h_m > 0.0
+            && spacing.reach_m.is_finite()
+            && spacing.gradient.is_finite();
+        if !finite {
             return Err(LmeFailure::NonFinite);
         }
         let radius = support_radius(
@@ -405,18 +403,15 @@ impl ShapeFunctions {
         if let Some((lo, hi)) = spacing.hull_box_m {
             // The box's nodes (found from the ball around its centre, `scratch.node` as the
             // buffer), merged into the ascending candidate list.
-            let centre = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
-            let slack = [0, 1, 2].map(|a| 1e-9 * (hi[a] - lo[a]));
-            let half_diagonal = (0..3)
-                .map(|a| (0.5 * (hi[a] - lo[a]) + slack[a]).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let centre = 0.5 * (lo + hi);
+            let slack = 1e-9 * (hi - lo);
+            let half_diagonal = (0.5 * (hi - lo) + slack).length();
             self.tree
                 .within(centre, half_diagonal, &mut scratch.node, &mut scratch.stack);
             let before = scratch.candidates.len();
             for &n in &scratch.node {
                 let p = self.position[n as usize];
-                if (0..3).all(|a| p[a] >= lo[a] - slack[a] && p[a] <= hi[a] + slack[a]) {
+                if p.cmpge(lo - slack).all() && p.cmple(hi + slack).all() {
                     scratch.candidates.push(n);
                 }
             }
@@ -442,7 +437,7 @@ impl ShapeFunctions {
 
     pub fn evaluate(
         &self,
-        x_m: [f64; 3],
+        x_m: DVec3,
         spacing: &LocalSpacing,
         want: Want,
         scratch: &mut Scratch,
@@ -452,7 +447,7 @@ impl ShapeFunctions {
     }
 
     /// The face constraints of a point (see `find_support`).
-    pub fn face_constraints(&self, x_m: [f64; 3]) -> [Option<f64>; 3] {
+    pub fn face_constraints(&self, x_m: DVec3) -> [Option<f64>; 3] {
         let mut fixed: [Option<f64>; 3] = [None; 3];
         for a in 0..3 {
             if x_m[a] == self.box_min_m[a] {
@@ -468,7 +463,7 @@ impl ShapeFunctions {
     /// same point and spacing), with that point's face constraints `fixed`.
     pub fn evaluate_on_support(
         &self,
-        x_m: [f64; 3],
+        x_m: DVec3,
         spacing: &LocalSpacing,
         fixed: [Option<f64>; 3],
         want: Want,
@@ -490,8 +485,9 @@ impl ShapeFunctions {
             3 => {
                 scratch.d3.clear();
                 for &a in &scratch.node {
-                    let p = self.position[a as usize];
-                    scratch.d3.push([0, 1, 2].map(|i| (x_m[i] - p[i]) * inv_h));
+                    scratch
+                        .d3
+                        .push(((x_m - self.position[a as usize]) * inv_h).to_array());
                 }
                 let solution = solve::<3>(&scratch.d3, gamma, &mut scratch.value)?;
                 scratch.iterations = solution.iterations;
@@ -542,7 +538,7 @@ impl ShapeFunctions {
 
 /// grad N_a = -(N_a / h) [J^-1 d_a + 2 gamma (c . J^-1 d_a - |d_a|^2 + m) grad h], scaled
 /// d_a = (x - x_a) / h, m = sum N |d|^2, c = sum N d (|d|^2 - m). The first term is the
-/// constant-beta gradient of HOTM.md section 2; the second is the d beta / dx term for
+/// constant-beta gradient of docs/method.md section 2; the second is the d beta / dx term for
 /// beta(x) = gamma / h(x)^2 (differentiate N_a = exp(f_a) / Z with f_a = -beta |x - x_a|^2 +
 /// lambda . (x - x_a) and the condition r = 0). Both keep sum grad N = 0 and
 /// sum x_a (x) grad N_a = I exactly.
@@ -552,35 +548,30 @@ fn gradients(
     hessian_inverse: &SMatrix<f64, 3, 3>,
     gamma: f64,
     inv_h: f64,
-    spacing_gradient: [f64; 3],
-    out: &mut Vec<[f64; 3]>,
+    spacing_gradient: DVec3,
+    out: &mut Vec<DVec3>,
 ) {
     let m_inv = hessian_inverse;
     let mut second_moment = 0.0;
     for (a, da) in d.iter().enumerate() {
-        second_moment += value[a] * (da[0] * da[0] + da[1] * da[1] + da[2] * da[2]);
+        second_moment += value[a] * DVec3::from(*da).length_squared();
     }
-    let mut c = [0.0; 3];
+    let mut c = DVec3::ZERO;
     for (a, da) in d.iter().enumerate() {
-        let w = value[a] * (da[0] * da[0] + da[1] * da[1] + da[2] * da[2] - second_moment);
-        for i in 0..3 {
-            c[i] += w * da[i];
-        }
+        let da = DVec3::from(*da);
+        c += value[a] * (da.length_squared() - second_moment) * da;
     }
-    let has_gradient = spacing_gradient != [0.0; 3];
+    let has_gradient = spacing_gradient != DVec3::ZERO;
     for (a, da) in d.iter().enumerate() {
-        let jd = [0, 1, 2]
-            .map(|i| m_inv[(i, 0)] * da[0] + m_inv[(i, 1)] * da[1] + m_inv[(i, 2)] * da[2]);
+        let jd = DVec3::from_array(
+            [0, 1, 2]
+                .map(|i| m_inv[(i, 0)] * da[0] + m_inv[(i, 1)] * da[1] + m_inv[(i, 2)] * da[2]),
+        );
         let s = -value[a] * inv_h;
-        let mut g = [s * jd[0], s * jd[1], s * jd[2]];
+        let mut g = s * jd;
         if has_gradient {
-            let bracket = c[0] * jd[0] + c[1] * jd[1] + c[2] * jd[2]
-                - (da[0] * da[0] + da[1] * da[1] + da[2] * da[2])
-                + second_moment;
-            let k = s * 2.0 * gamma * bracket;
-            for i in 0..3 {
-                g[i] += k * spacing_gradient[i];
-            }
+            let bracket = c.dot(jd) - DVec3::from(*da).length_squared() + second_moment;
+            g += s * 2.0 * gamma * bracket * spacing_gradient;
         }
         out.push(g);
     }

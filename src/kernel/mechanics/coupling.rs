@@ -1,14 +1,14 @@
-//! The mechanics inside the thermal time loop (`kernel::run`), HOTM.md section 4
-//! "Staggering", two-way: after every accepted thermal step [t, t + dt] the mechanics marches
+//! The mechanics inside the thermal time loop (`kernel::run::time_loop`), docs/method.md
+//! section 6, two-way: after every accepted thermal step [t, t + dt] the mechanics marches
 //! the same interval in explicit substeps (stable step each substep) with the step's end
 //! temperatures ramped in and then frozen (`follow_thermal_step`); then the moved body is
 //! handed to the heat solver (`hand_to_heat`: current point volumes and gradients, surface
 //! positions and Nanson areas, `current_configuration`), and the next thermal step runs with
 //! frozen positions on it (updated Lagrangian with the reference lumped capacity, see
-//! `heat::configuration`), its properties from its own temperatures. The pool is measured on
-//! the moved body too (`measure::deformed`). `MechanicsRunOptions::heat_on_current_configuration
-//! = false` keeps heat on the reference configuration (one way: the heat result is then
-//! bit-identical to the thermal-only run).
+//! `heat::configuration`), its properties from its own temperatures. Measurements read the
+//! moved body from the nodal displacements the observers see. `MechanicsRunOptions::
+//! heat_on_current_configuration = false` keeps heat on the reference configuration (one way:
+//! the heat result is then bit-identical to the thermal-only run).
 //!
 //! The step's temperature change is ramped linearly over the substeps
 //! (`Mechanics::ramp_nodal_temperatures`), so melting swells the melt smoothly instead of by
@@ -16,6 +16,9 @@
 //! artificial viscosity kappa 0.1 (`artificial_viscosity`); the solid's inertia scaled so its
 //! dilatational speed at the initial temperature matches the liquid's Tait sound speed at the
 //! liquidus (the melt then sets the step either way; reported), re-solve fraction 0.5.
+//! Chosen by measurement: docs/decisions/0020-mechanics-mass-scaling.md,
+//! 0021-mechanics-cfl.md, 0022-mechanics-reconnect-fraction.md and
+//! 0023-mechanics-artificial-viscosity.md.
 
 // Negated comparisons (`!(x <= limit)`) are deliberate: they also reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -28,6 +31,7 @@ use crate::kernel::flux::gaussian_laser::Laser;
 use crate::kernel::heat::newton::HeatSolver;
 use crate::kernel::run::KernelError;
 use crate::plan::Plan;
+use glam::DVec3;
 
 /// How `hotm run` sets the mechanics up.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -35,7 +39,8 @@ use crate::plan::Plan;
 pub enum RunMassScaling {
     /// No mass scaling.
     None,
-    /// Solid speed = liquid Tait sound speed at the liquidus (the default).
+    /// Solid speed = liquid Tait sound speed at the liquidus (the default;
+    /// docs/decisions/0020-mechanics-mass-scaling.md).
     MatchLiquid,
     /// An explicit factor on the solid's inertia.
     Factor { factor: f64 },
@@ -62,10 +67,10 @@ fn two_way() -> bool {
 impl Default for MechanicsRunOptions {
     fn default() -> Self {
         MechanicsRunOptions {
-            cfl: 0.5,
-            mass_scaling: RunMassScaling::MatchLiquid,
-            reconnect_fraction: 0.5,
-            artificial_viscosity: 0.1,
+            cfl: 0.5,                                  // docs/decisions/0021
+            mass_scaling: RunMassScaling::MatchLiquid, // docs/decisions/0020
+            reconnect_fraction: 0.5,                   // docs/decisions/0022
+            artificial_viscosity: 0.1,                 // docs/decisions/0023
             heat_on_current_configuration: true,
         }
     }
@@ -84,7 +89,8 @@ pub fn start(
     disc: &Discretization,
     shapes: &dyn ShapeEvaluator,
     options: &MechanicsRunOptions,
-    parallelism: crate::kernel::heat::parallel::Parallelism,
+    parallelism: crate::kernel::parallel::Parallelism,
+    profile: bool,
 ) -> Result<Mechanics, KernelError> {
     let t0 = plan.domain.initial_temperature_k;
     let mass_scaling = match options.mass_scaling {
@@ -107,9 +113,10 @@ pub fn start(
         reconnect_fraction: options.reconnect_fraction,
         artificial_viscosity: options.artificial_viscosity,
         parallelism,
+        profile,
         ..Default::default()
     };
-    let spacing = |x: [f64; 3]| {
+    let spacing = |x: DVec3| {
         shapes
             .lme_spacing_at(x)
             .unwrap_or_else(|| crate::kernel::lme::LocalSpacing::uniform(1.0))
@@ -118,7 +125,7 @@ pub fn start(
         shapes.lme_params(),
         shapes.lme_spacing_at(disc.points.position.first().copied().unwrap_or_default()),
     ) {
-        (Some(params), Some(_)) => Some((&spacing as &(dyn Fn([f64; 3]) -> _ + Sync), params)),
+        (Some(params), Some(_)) => Some((&spacing as &(dyn Fn(DVec3) -> _ + Sync), params)),
         _ => None,
     };
     let started = std::time::Instant::now();
@@ -127,13 +134,38 @@ pub fn start(
     Ok(mech)
 }
 
-/// March the mechanics over an accepted thermal step of `dt_s` with the step's end
-/// temperatures `temperature_k` (nodal, K) frozen. `step` is the thermal step count.
+/// The mechanics after one accepted thermal step, for a profiled run (`RunOptions::profile`).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MechanicsStepProfile {
+    /// The thermal step count.
+    pub step: usize,
+    /// Mechanics time, s.
+    pub time_s: f64,
+    /// Substeps so far.
+    pub substeps: usize,
+    /// Largest rise of the top face, m, and von Mises stress, Pa, after the step.
+    pub surface_rise_m: f64,
+    pub von_mises_pa: f64,
+    #[serde(rename = "kinetic_energy_J")]
+    pub kinetic_energy_j: f64,
+    #[serde(rename = "stored_energy_J")]
+    pub stored_energy_j: f64,
+    /// Points re-solved so far.
+    pub resolved_points: usize,
+    /// The substep phases' wall times accumulated up to the end of this step's substeps.
+    pub phases: Option<super::SubstepProfile>,
+}
+
+/// March the mechanics over an accepted thermal step of `dt_s` with the point temperatures
+/// ramped linearly to the step's end temperatures `temperature_k` (nodal, K), then set to them
+/// exactly. `step` is the thermal step count;
+/// `profile` (a profiled run) receives one record of the step.
 pub fn follow_thermal_step(
     mech: &mut Mechanics,
     temperature_k: &[f64],
     dt_s: f64,
     step: usize,
+    profile: Option<&mut Vec<MechanicsStepProfile>>,
 ) -> Result<(), KernelError> {
     let fail = |e: super::MechanicsError| {
         KernelError::Numerical {
@@ -150,6 +182,7 @@ pub fn follow_thermal_step(
     let started = std::time::Instant::now();
     mech.ramp_nodal_temperatures(temperature_k, dt_s);
     mech.advance(dt_s).map_err(fail)?;
+    let phases = mech.take_substep_profile();
     // Land exactly on the step's end temperatures (stresses, masses, forces refreshed).
     mech.set_nodal_temperatures(temperature_k).map_err(fail)?;
     check_point_set(mech, step)?;
@@ -157,17 +190,18 @@ pub fn follow_thermal_step(
     mech.report.peak_surface_rise_m = mech.report.peak_surface_rise_m.max(rise_m);
     mech.report.peak_von_mises_pa = mech.report.peak_von_mises_pa.max(von_mises_pa);
     mech.report.wall_time_s += started.elapsed().as_secs_f64();
-    if std::env::var("HOTM_DEBUG_MECHANICS").is_ok() {
-        eprintln!(
-            "mechanics: step {step} t {:.4e} s substeps {} rise {:.3e} m von Mises {:.3e} Pa KE {:.3e} J stored {:.3e} J resolved {}",
-            mech.time_s,
-            mech.report.substeps,
-            rise_m,
+    if let Some(records) = profile {
+        records.push(MechanicsStepProfile {
+            step,
+            time_s: mech.time_s,
+            substeps: mech.report.substeps,
+            surface_rise_m: rise_m,
             von_mises_pa,
-            mech.kinetic_energy(),
-            mech.stored_energy(),
-            mech.report.resolved_points
-        );
+            kinetic_energy_j: mech.kinetic_energy(),
+            stored_energy_j: mech.stored_energy(),
+            resolved_points: mech.report.resolved_points,
+            phases,
+        });
     }
     Ok(())
 }
@@ -230,25 +264,24 @@ pub fn hand_to_heat(
 /// Largest ratio of the material points' summed volume to the volume of the nodes' bounding
 /// box before the point set counts as tangled. The body lies inside the hull of its nodes, so
 /// a consistent point set never exceeds 1; 2 % leaves room for round-off and for the
-/// quadrature of curved boundaries.
+/// quadrature of curved boundaries (docs/decisions/0024-mechanics-tangle-check.md).
 const MAX_VOLUME_OVERLAP: f64 = 1.02;
 
 /// Stop with a diagnostic when the point set has tangled, instead of returning stresses from
 /// overlapping points. Two cheap necessary conditions: the points' volumes must fit inside
-/// the nodes' bounding box (found violated by 20 % in `recipes/stress/tait-compression.amr`,
-/// where LME re-solves under pressure are not volume-consistent, `docs/mechanics.md`), and no
-/// node may move further than the body's smallest side.
+/// the nodes' bounding box, and no node may move further than the body's smallest side.
+/// Chosen by measurement: docs/decisions/0024-mechanics-tangle-check.md.
 fn check_point_set(mech: &Mechanics, step: usize) -> Result<(), KernelError> {
-    let mut low = [f64::INFINITY; 3];
-    let mut high = [f64::NEG_INFINITY; 3];
+    let mut low = DVec3::INFINITY;
+    let mut high = DVec3::NEG_INFINITY;
     for x in &mech.node_position_m {
         for d in 0..3 {
             low[d] = low[d].min(x[d]);
             high[d] = high[d].max(x[d]);
         }
     }
-    let mut ref_low = [f64::INFINITY; 3];
-    let mut ref_high = [f64::NEG_INFINITY; 3];
+    let mut ref_low = DVec3::INFINITY;
+    let mut ref_high = DVec3::NEG_INFINITY;
     for x in &mech.reference_node_m {
         for d in 0..3 {
             ref_low[d] = ref_low[d].min(x[d]);
@@ -262,7 +295,7 @@ fn check_point_set(mech: &Mechanics, step: usize) -> Result<(), KernelError> {
         .displacement_m
         .iter()
         .enumerate()
-        .map(|(a, u)| ((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt(), a))
+        .map(|(a, u)| (u.length(), a))
         .fold((0.0, 0), |best, x| if x.0 > best.0 { x } else { best });
     let help = "the mechanical point set has tangled; a known limit: re-solving the shape functions of points under pressure is not volume-consistent yet (docs/mechanics.md). For thermal results leave mechanics out (`physics { mechanics = off }`); library users can lower `MechanicsRunOptions::cfl` or raise `reconnect_fraction`";
     if !(far <= smallest_side) {
@@ -276,7 +309,7 @@ fn check_point_set(mech: &Mechanics, step: usize) -> Result<(), KernelError> {
             help: help.into(),
         });
     }
-    let box_volume: f64 = (0..3).map(|d| high[d] - low[d]).product();
+    let box_volume = (high - low).element_product();
     let point_volume: f64 = mech.points.iter().map(|p| p.volume_m3).sum();
     let ratio = point_volume / box_volume;
     if !(ratio <= MAX_VOLUME_OVERLAP) {

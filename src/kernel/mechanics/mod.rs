@@ -1,6 +1,6 @@
 //! The mechanical half of the HOTM kernel: explicit optimal-transportation-meshfree (OTM)
-//! dynamics of the nodes with the phase-aware material at the material points (HOTM.md
-//! sections 3 and 5; Li, Habbal & Ortiz, IJNME 83, 2010; Fan & Li, IMMI 2019, eqs 14-16, 22-23).
+//! dynamics of the nodes with the phase-aware material at the material points (docs/method.md
+//! sections 3 and 7; Li, Habbal & Ortiz, IJNME 83, 2010; Fan & Li, IMMI 2019, eqs 14-16, 22-23).
 //!
 //! ```text
 //! m_a x''_a = f_ext_a - f_int_a,   f_int_a = sum_p sigma_p grad N_a(x_p) v_p    (N)
@@ -16,11 +16,16 @@
 //! of the gradients), `reconnect` (support search and LME re-solve at the moved points),
 //! `stable_step` (CFL step from the current sound speeds, mass scaling), `sweep` (the
 //! substep's parallel pass over points and their support rows), `solver` (the state and the
-//! substep that ties them together, energies), `current_configuration` (the moved body handed
-//! to heat: point volumes and gradients, surface positions and Nanson areas).
+//! substep that ties them together, a folder: `mod.rs` state, construction, masses and
+//! forces; `temperatures` the thermal load; `substep` the step and the march; `energies` the
+//! energies and the report; `profile` the substep phase times), `current_configuration` (the
+//! moved body handed to heat: point volumes and gradients, surface positions and Nanson
+//! areas).
 //!
-//! Temperatures are frozen during mechanical substeps (set with `set_nodal_temperatures`); the
-//! caller (the staggered loop in `kernel::run`) advances heat in between.
+//! Over the substeps of a thermal step the point temperatures ramp linearly to the step's end
+//! values (`ramp_nodal_temperatures`) and are then set to them exactly
+//! (`set_nodal_temperatures`); the caller (the staggered loop in `kernel::run`) advances heat
+//! in between.
 
 pub mod artificial_viscosity;
 pub mod conditions;
@@ -36,8 +41,10 @@ pub mod stable_step;
 pub mod sweep;
 pub mod tensor;
 
+use glam::DVec3;
+
 pub use conditions::ExternalLoads;
-pub use solver::{Mechanics, MechanicsReport};
+pub use solver::{Mechanics, MechanicsReport, PhaseTimes, SubstepProfile};
 
 /// Inertia scaling of the solid (never of the heat capacity).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -58,15 +65,15 @@ pub enum MassScaling {
 /// Numerics of the mechanics (not physics, so not in the plan).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MechanicsSettings {
-    /// Courant number on the local spacing, dimensionless (HOTM.md: 0.5-0.8 is safe).
+    /// Courant number on the local spacing, dimensionless (the design note: 0.5-0.8 is safe;
+    /// docs/decisions/0021-mechanics-cfl.md).
     pub cfl: f64,
     pub mass_scaling: MassScaling,
     /// Re-solve a point's LME functions when its support has deformed by more than this
     /// fraction of its spacing since the last solve (|dF_since - I| R > fraction h).
     /// Default 0.5: re-solved functions at moved points are no longer integrated consistently
-    /// by the old point volumes, and under pressure that injects spurious forces (measured on
-    /// `tests/mech_liquid.rs`: a liquid block at 5 MPa re-solved at 0.1 grew a disturbance
-    /// that inverted a point after 35 periods; without re-solves it stays at rest).
+    /// by the old point volumes, and under pressure that injects spurious forces.
+    /// Chosen by measurement: docs/decisions/0022-mechanics-reconnect-fraction.md.
     pub reconnect_fraction: f64,
     pub loads: ExternalLoads,
     /// Mass-proportional damping coefficient, 1/s (0: none). For dynamic relaxation to a
@@ -74,9 +81,14 @@ pub struct MechanicsSettings {
     pub damping_per_s: f64,
     /// Artificial viscosity coefficient kappa (`artificial_viscosity`), dimensionless; 0: none.
     pub artificial_viscosity: f64,
-    pub parallelism: crate::kernel::heat::parallel::Parallelism,
+    pub parallelism: crate::kernel::parallel::Parallelism,
+    /// Time the substep's phases (`Mechanics::take_substep_profile`); changes no result.
+    pub profile: bool,
 }
 
+/// The library defaults (no mass scaling, no artificial viscosity; `hotm run` sets its own in
+/// `coupling::MechanicsRunOptions`): docs/decisions/0020-mechanics-mass-scaling.md to
+/// docs/decisions/0023-mechanics-artificial-viscosity.md.
 impl Default for MechanicsSettings {
     fn default() -> Self {
         MechanicsSettings {
@@ -87,16 +99,17 @@ impl Default for MechanicsSettings {
             damping_per_s: 0.0,
             artificial_viscosity: 0.0,
             parallelism: Default::default(),
+            profile: false,
         }
     }
 }
 
 /// A mechanical failure: what, which material point, where and when.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("mechanics: {cause} at material point {point} ({:.4e}, {:.4e}, {:.4e}) m, t = {time_s:.6e} s", position_m[0], position_m[1], position_m[2])]
+#[error("mechanics: {cause} at material point {point} ({:.4e}, {:.4e}, {:.4e}) m, t = {time_s:.6e} s", position_m.x, position_m.y, position_m.z)]
 pub struct MechanicsError {
     pub cause: String,
     pub point: usize,
-    pub position_m: [f64; 3],
+    pub position_m: DVec3,
     pub time_s: f64,
 }

@@ -4,8 +4,9 @@
 //! Why: with a piecewise-constant h (the edge of the leaf containing x), beta jumps across
 //! every face between leaves of different size, so the shape functions jump there too; the
 //! cell-wise Gauss quadrature cannot see those jumps and the conduction patch test fails by a
-//! few percent in H1 on graded octrees, without improving under refinement (measured in
-//! `tests/lme_conduction.rs`). A continuous h removes the jumps.
+//! few percent in H1 on graded octrees, without improving under refinement. A continuous h
+//! removes the jumps.
+//! Chosen by measurement: docs/decisions/0003-continuous-spacing-field.md.
 //!
 //! Construction: nodal values h_a = longest edge of the smallest leaf touching node a; inside
 //! each leaf, h is the trilinear interpolant of its eight corner values. Hanging nodes (a node
@@ -19,14 +20,11 @@
 //! the point is inside its nodes' hull: with the ball of radius R(h) alone, a point on a
 //! coarse leaf's face next to finer leaves (h = h_L / 2) can see no node on its own side
 //! (seen in tests). Those extra nodes have small prior weights, so the cut-off's
-//! discontinuity stays small, as everywhere. (The ball of radius R(max(h, h_L)) also keeps
-//! the hull, but near coarse/fine boundaries it holds every fine node out to 2.3 h_L: on the
-//! Eagar-Tsai box at h = 20 um, supports of p99 614 and max 2512 nodes and a conduction
-//! matrix of 4100 entries a row. Taking h_a from the largest touching leaf instead doubles
-//! the neighbour counts: 174 instead of 78 on case A.)
+//! discontinuity stays small, as everywhere.
 
 use super::octree::{morton, Cell, Octree};
 use crate::kernel::lme::LocalSpacing;
+use glam::DVec3;
 
 /// Nodal values of the conforming spacing field, aligned with the nodes.
 #[derive(Clone, Debug)]
@@ -94,7 +92,7 @@ impl SpacingField {
             let size = leaf.fine_size(max_level);
             let is_corner = (0..3).all(|a| f[a] == lo[a] || f[a] == lo[a] + size);
             if !is_corner {
-                let xi = [0, 1, 2].map(|a| (f[a] - lo[a]) as f64 / size as f64);
+                let xi = DVec3::from_array([0, 1, 2].map(|a| (f[a] - lo[a]) as f64 / size as f64));
                 if let Some((h, _)) = field.trilinear(tree, leaf, xi) {
                     field.value[i] = h;
                 }
@@ -114,12 +112,12 @@ impl SpacingField {
 
     /// Trilinear interpolant of a leaf's corner values at local coordinates `xi` in [0, 1]^3;
     /// returns (h, dh/dxi).
-    fn trilinear(&self, tree: &Octree, leaf: Cell, xi: [f64; 3]) -> Option<(f64, [f64; 3])> {
+    fn trilinear(&self, tree: &Octree, leaf: Cell, xi: DVec3) -> Option<(f64, DVec3)> {
         let max_level = tree.grid.max_level;
         let lo = leaf.fine_min(max_level);
         let size = leaf.fine_size(max_level);
         let mut h = 0.0;
-        let mut dh = [0.0; 3];
+        let mut dh = DVec3::ZERO;
         for c in 0..8u32 {
             let bit = [c & 1, (c >> 1) & 1, (c >> 2) & 1];
             let corner = [0, 1, 2].map(|a| lo[a] + bit[a] * size);
@@ -136,15 +134,16 @@ impl SpacingField {
 
     /// h(x), grad h, the support reach (h) and the containing leaf's box (whose nodes join the
     /// support) at a point of the box (clamped into it).
-    pub fn at(&self, tree: &Octree, x_m: [f64; 3]) -> LocalSpacing {
+    pub fn at(&self, tree: &Octree, x_m: DVec3) -> LocalSpacing {
         let leaf = tree.leaf_containing(x_m);
         let (lo, hi) = tree.cell_box(leaf);
         let leaf_h = tree.grid.cell_spacing_m(leaf.level);
-        let xi = [0, 1, 2].map(|a| ((x_m[a] - lo[a]) / (hi[a] - lo[a])).clamp(0.0, 1.0));
+        let edge = hi - lo;
+        let xi = DVec3::from_array([0, 1, 2].map(|a| ((x_m[a] - lo[a]) / edge[a]).clamp(0.0, 1.0)));
         match self.trilinear(tree, leaf, xi) {
             Some((h, dh)) => LocalSpacing {
                 h_m: h,
-                gradient: [0, 1, 2].map(|a| dh[a] / (hi[a] - lo[a])),
+                gradient: dh / edge,
                 reach_m: h,
                 hull_box_m: Some((lo, hi)),
             },
