@@ -64,10 +64,20 @@ pub fn load_text(
 /// Compile one scene of a loaded recipe into a plan (`scene`: its name; None: the only one).
 /// Refuses (None, no new diagnostics) when the recipe already has errors.
 pub fn compile(loaded: &Loaded, scene: Option<&str>) -> (Option<Plan>, Vec<Diagnostic>) {
+    compile_with(loaded, scene, &compile::Limits::default())
+}
+
+/// [`compile`] with the run's size held to `limits` (the command line's `--max-steps` and
+/// `--max-disk`).
+pub fn compile_with(
+    loaded: &Loaded,
+    scene: Option<&str>,
+    limits: &compile::Limits,
+) -> (Option<Plan>, Vec<Diagnostic>) {
     if diagnostic::has_errors(&loaded.diagnostics) {
         return (None, Vec::new());
     }
-    compile::compile(&loaded.recipe, scene)
+    compile::compile_with(&loaded.recipe, scene, limits)
 }
 
 /// Load and compile the recipe at `path` in one call (what `hotm plan` and `hotm run` do):
@@ -78,8 +88,19 @@ pub fn compile_file(
     overrides: &[Override],
     scene: Option<&str>,
 ) -> Result<Compiled, LoadError> {
+    compile_file_with(world, path, overrides, scene, &compile::Limits::default())
+}
+
+/// [`compile_file`] with the run's size held to `limits`.
+pub fn compile_file_with(
+    world: &dyn World,
+    path: impl AsRef<Path>,
+    overrides: &[Override],
+    scene: Option<&str>,
+    limits: &compile::Limits,
+) -> Result<Compiled, LoadError> {
     let loaded = load(world, path, overrides)?;
-    let (plan, found) = compile(&loaded, scene);
+    let (plan, found) = compile_with(&loaded, scene, limits);
     let mut diagnostics = loaded.diagnostics;
     diagnostics.extend(found);
     sort_diagnostics(&mut diagnostics);

@@ -31,6 +31,8 @@ fn scratch(name: &str) -> PathBuf {
 
 const CASE_A: &str = "recipes/amb2018-02/case-a.amr";
 const ET: &str = "recipes/verify/eagar-tsai.amr";
+/// A recipe that writes field snapshots.
+const SNAPSHOTS: &str = "recipes/examples/meander.amr";
 
 #[test]
 fn check_clean_recipe_exits_zero() {
@@ -108,6 +110,59 @@ fn exit_codes_follow_the_table_for_every_command() {
         row(&["check", "no/such/file.amr"], 2, "io::read"),
         row(&["check"], 2, "cli::usage"),
         row(&["check", CASE_A, "--format", "yaml"], 1, "cli::value"),
+        // The size limits on every command that runs or checks: a run over the step or
+        // disk limit is refused before anything runs, as over the memory limit.
+        row(
+            &["check", CASE_A, "--max-steps", "10"],
+            1,
+            "amr::step_limit",
+        ),
+        row(
+            &["check", CASE_A, "--max-memory", "1kB"],
+            1,
+            "amr::memory_limit",
+        ),
+        row(
+            &["check", SNAPSHOTS, "--max-disk", "1kB"],
+            1,
+            "amr::disk_limit",
+        ),
+        row(&["check", CASE_A, "--max-steps", "0"], 1, "cli::value"),
+        row(&["check", CASE_A, "--max-disk", "lots"], 1, "cli::value"),
+        row(&["plan", CASE_A, "--max-steps", "10"], 1, "amr::step_limit"),
+        row(
+            &["plan", SNAPSHOTS, "--max-disk", "1kB"],
+            1,
+            "amr::disk_limit",
+        ),
+        row(&["plan", CASE_A, "--max-steps", "1.5"], 1, "cli::value"),
+        row(&["run", ET, "--max-steps", "10"], 1, "amr::step_limit"),
+        row(
+            &["run", &plan_file, "--max-steps", "10"],
+            1,
+            "amr::step_limit",
+        ),
+        row(
+            &["run", SNAPSHOTS, "--max-disk", "1kB"],
+            1,
+            "amr::disk_limit",
+        ),
+        row(&["run", ET, "--max-disk", "lots"], 1, "cli::value"),
+        row(
+            &["study", "convergence", ET, "--max-steps", "10"],
+            1,
+            "amr::step_limit",
+        ),
+        row(
+            &["sweep", ET, "--vary", "power=1W..2W:2", "--max-steps", "10"],
+            1,
+            "amr::step_limit",
+        ),
+        row(
+            &["sweep", ET, "--vary", "power=1W..2W:2", "--max-steps", "x"],
+            1,
+            "cli::value",
+        ),
         // plan
         row(&["plan", CASE_A], 0, ""),
         row(&["plan", &broken], 1, "amr::syntax"),

@@ -456,7 +456,7 @@ impl KernelGate {
     /// Whether this small valid plan (from seed `seed`) goes through the kernel.
     fn admit(&mut self, seed: usize, plan: &hotm::Plan) -> bool {
         self.small_plans += 1;
-        if self.small_plans % KERNEL_EVERY != 0 {
+        if !self.small_plans.is_multiple_of(KERNEL_EVERY) {
             return false;
         }
         let mechanics = plan.physics.on.contains(&hotm::plan::Operator::Mechanics);

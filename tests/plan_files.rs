@@ -174,3 +174,44 @@ fn the_kernel_refuses_what_validation_refuses() {
         assert!(result.is_err(), "{what}: the kernel ran it");
     }
 }
+
+/// A plan file is held to the run's size limits like a recipe, on estimates recomputed from
+/// the plan (a file's own `estimate` could say anything): 10 s in steps of at most 1 us is
+/// refused at once with the estimate, the limit and the flag, and `--max-steps` sets the limit.
+#[test]
+fn plan_files_are_held_to_the_step_limit_on_recomputed_estimates() {
+    let mut plan = compiled_plan();
+    plan["time"]["end_s"] = json!(10.0);
+    plan["time"]["max_step_s"] = json!(1e-6);
+    plan["estimate"] = json!({"nodes": 0, "material_points": 0, "memory_bytes": 0});
+    let path = std::env::temp_dir().join(format!("hotm-long-plan-{}.json", std::process::id()));
+    std::fs::write(&path, serde_json::to_string(&plan).unwrap()).unwrap();
+    let run = |extra: &[&str]| {
+        let started = std::time::Instant::now();
+        let out = Command::new(env!("CARGO_BIN_EXE_hotm"))
+            .arg("run")
+            .arg(&path)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            started.elapsed().as_secs() < 20,
+            "took {:?}",
+            started.elapsed()
+        );
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).to_string(),
+        )
+    };
+    let (code, stderr) = run(&[]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("amr::step_limit"), "{stderr}");
+    assert!(stderr.contains("more than the limit of 1.0e6"), "{stderr}");
+    assert!(stderr.contains("--max-steps"), "{stderr}");
+    // A lower limit from the flag is the one reported.
+    let (code, stderr) = run(&["--max-steps", "5e5"]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("more than the limit of 500000"), "{stderr}");
+    std::fs::remove_file(&path).unwrap();
+}

@@ -1,12 +1,13 @@
 //! The argument groups several commands share, declared once and flattened into each
 //! command's `Args`: the overrides (`--set`), the recipe input (a file, `--set`, `--scene`),
-//! the memory limit (`--max-memory`), the resource limits (`--max-memory`, `--threads`), the
-//! result outputs (`--json`, `--out`) and the progress interval (`--progress-every`); with the
-//! one reading of each, bounded values checked as the arguments are parsed.
+//! the size limits (`--max-memory`, `--max-steps`, `--max-disk`), the resource limits (the size
+//! limits and `--threads`), the result outputs (`--json`, `--out`) and the progress interval
+//! (`--progress-every`); with the one reading of each, bounded values checked as the arguments
+//! are parsed.
 
 use super::report::{Failed, Problem};
 use clap::Args;
-use hotm::compile::memory;
+use hotm::compile::{memory, Limits};
 use hotm::{Code, Override};
 use std::path::PathBuf;
 
@@ -53,40 +54,98 @@ pub struct RecipeInput {
     pub scene: Option<String>,
 }
 
-/// `--max-memory SIZE`.
+/// `--max-memory SIZE`, `--max-steps N` and `--max-disk SIZE`: the sizes a run may reach,
+/// refused from the plan's estimates before anything runs (`compile::limits`).
 #[derive(Args, Clone, Debug, Default)]
-pub struct MemoryLimit {
+pub struct SizeLimits {
     /// Refuse what is estimated to need more memory than this (`16GB`, `800MiB`, bytes);
     /// default: 80 % of the machine's memory.
     #[arg(long, value_name = "SIZE")]
     pub max_memory: Option<String>,
+    /// Refuse a run estimated to take more thermal time steps than this (a whole number,
+    /// `2e6` allowed); default: 1000000.
+    #[arg(long, value_name = "N")]
+    pub max_steps: Option<String>,
+    /// Refuse a run whose field snapshots are estimated to take more disk than this (`50GB`,
+    /// `800MiB`, bytes); default: 50GB.
+    #[arg(long, value_name = "SIZE")]
+    pub max_disk: Option<String>,
 }
 
-impl MemoryLimit {
-    /// The limit in bytes: the flag's size, else the machine's default (None where the
+impl SizeLimits {
+    /// The memory limit in bytes: the flag's size, else the machine's default (None where the
     /// machine's memory is unknown); the failure when the flag is not a size.
     pub fn bytes(&self) -> Result<Option<u64>, Failed> {
         match &self.max_memory {
-            Some(text) => match memory::parse_size(text) {
-                Some(bytes) => Ok(Some(bytes)),
-                None => Err(Problem::new(
-                    Code::FlagValue,
-                    format!(
-                        "`--max-memory {text}`: expected a size such as `16GB`, `800MiB` or a number of bytes"
-                    ),
-                )
-                .report()),
-            },
+            Some(text) => size_flag("--max-memory", text)
+                .map(Some)
+                .map_err(Problem::report),
             None => Ok(memory::default_limit_bytes()),
         }
     }
+
+    /// The step and disk limits (memory left out: the commands that run check it themselves,
+    /// on the compiler's estimate and then the octree's count).
+    pub fn run_limits(&self) -> Result<Limits, Failed> {
+        self.read_run_limits().map_err(Problem::report)
+    }
+
+    fn read_run_limits(&self) -> Result<Limits, Problem> {
+        let mut limits = Limits::default();
+        if let Some(text) = &self.max_steps {
+            limits.time_steps = Some(step_count(text)?);
+        }
+        if let Some(text) = &self.max_disk {
+            limits.disk_bytes = Some(size_flag("--max-disk", text)?);
+        }
+        Ok(limits)
+    }
+
+    /// Every limit, memory included (what `hotm check` refuses), or the problem of the first
+    /// flag that is not a value, unreported.
+    pub fn read_all(&self) -> Result<Limits, Problem> {
+        let memory_bytes = match &self.max_memory {
+            Some(text) => Some(size_flag("--max-memory", text)?),
+            None => memory::default_limit_bytes(),
+        };
+        Ok(Limits {
+            memory_bytes,
+            ..self.read_run_limits()?
+        })
+    }
 }
 
-/// `--max-memory` and `--threads`: what a run may use.
+/// A size flag's bytes, or the problem naming the flag.
+fn size_flag(flag: &str, text: &str) -> Result<u64, Problem> {
+    memory::parse_size(text).ok_or_else(|| {
+        Problem::new(
+            Code::FlagValue,
+            format!(
+                "`{flag} {text}`: expected a size such as `16GB`, `800MiB` or a number of bytes"
+            ),
+        )
+    })
+}
+
+/// `--max-steps`: a positive whole number, written plainly or as `2e6`.
+fn step_count(text: &str) -> Result<u64, Problem> {
+    let n: Option<f64> = text.trim().parse().ok();
+    match n {
+        Some(n) if n.is_finite() && n >= 1.0 && n.fract() == 0.0 && n < u64::MAX as f64 => {
+            Ok(n as u64)
+        }
+        _ => Err(Problem::new(
+            Code::FlagValue,
+            format!("`--max-steps {text}`: expected a whole number of time steps, at least 1 (`2000000` or `2e6`)"),
+        )),
+    }
+}
+
+/// `--max-memory`, `--max-steps`, `--max-disk` and `--threads`: what a run may use.
 #[derive(Args, Clone, Debug, Default)]
 pub struct ResourceLimits {
     #[command(flatten)]
-    pub memory: MemoryLimit,
+    pub memory: SizeLimits,
     /// Worker threads, 1 to 4 per core (default: all cores).
     #[arg(long, value_name = "N", value_parser = thread_count)]
     pub threads: Option<usize>,

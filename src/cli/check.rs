@@ -3,9 +3,10 @@
 //! or (`--format json` or `--json`) as one JSON document in which every error is a
 //! diagnostic, a file that cannot be read included. The exit code is the worst of the files'.
 
-use super::args::Overrides;
+use super::args::{Overrides, SizeLimits};
 use super::report::{self, load_error, Failed, Outcome, Problem};
 use clap::{Args, ValueEnum};
+use hotm::compile::Limits;
 use hotm::diagnostic::JsonDiagnostic;
 use hotm::{Checked, Code, FsWorld, Override};
 use std::path::{Path, PathBuf};
@@ -23,6 +24,8 @@ pub struct CheckArgs {
     pub json: bool,
     #[command(flatten)]
     pub overrides: Overrides,
+    #[command(flatten)]
+    pub limits: SizeLimits,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -52,7 +55,12 @@ impl Found {
 /// Check every file.
 pub fn check(args: &CheckArgs, color: bool) -> Outcome {
     let json = args.json || args.format == Format::Json;
-    let overrides = args.overrides.read();
+    // The overrides and the limits `hotm run` applies with the same flags, memory included;
+    // under JSON output a bad value is each file's error.
+    let overrides = args
+        .overrides
+        .read()
+        .and_then(|o| args.limits.read_all().map(|l| (o, l)));
     if let (Err(problem), false) = (&overrides, json) {
         return Err(problem.clone().report());
     }
@@ -78,12 +86,12 @@ pub fn check(args: &CheckArgs, color: bool) -> Outcome {
     worst.map_or(Ok(()), Err)
 }
 
-fn check_file(file: &Path, overrides: &Result<Vec<Override>, Problem>) -> Found {
-    let overrides = match overrides {
-        Ok(o) => o,
+fn check_file(file: &Path, overrides: &Result<(Vec<Override>, Limits), Problem>) -> Found {
+    let (overrides, limits) = match overrides {
+        Ok((o, l)) => (o, l),
         Err(problem) => return Found::Stopped(problem.clone()),
     };
-    match hotm::check(&FsWorld, file, overrides) {
+    match hotm::check_with(&FsWorld, file, overrides, limits) {
         Ok(checked) => Found::Checked(checked),
         Err(e) => Found::Stopped(load_error(&e)),
     }

@@ -2,7 +2,7 @@
 //! physics on and left out and why, resolution, size estimates against the memory limit);
 //! `--json` prints the plan itself, `--scan-png` draws the scan path.
 
-use super::args::{MemoryLimit, RecipeInput};
+use super::args::{RecipeInput, SizeLimits};
 use super::report::{self, load_error, Outcome, Problem};
 use clap::Args;
 use hotm::compile::memory;
@@ -18,7 +18,7 @@ pub struct PlanArgs {
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
-    pub memory: MemoryLimit,
+    pub memory: SizeLimits,
     /// Draw the scan path to this PNG file (laser-on vectors coloured by time, jumps dashed).
     #[arg(long, value_name = "OUT.png")]
     pub scan_png: Option<PathBuf>,
@@ -29,9 +29,16 @@ pub struct PlanArgs {
 pub fn plan(args: &PlanArgs, color: bool) -> Outcome {
     let overrides = args.input.overrides.parse()?;
     let limit = args.memory.bytes()?;
+    let run_limits = args.memory.run_limits()?;
     let file = &args.input.file;
-    let compiled = hotm::compile_file(&FsWorld, file, &overrides, args.input.scene.as_deref())
-        .map_err(|e| load_error(&e).report())?;
+    let compiled = hotm::compile_file_with(
+        &FsWorld,
+        file,
+        &overrides,
+        args.input.scene.as_deref(),
+        &run_limits,
+    )
+    .map_err(|e| load_error(&e).report())?;
     let mut diagnostics: Vec<Diagnostic> = compiled.diagnostics;
     let Some(plan) = compiled.plan else {
         report::print_diagnostics(&diagnostics, &compiled.sources, color);

@@ -48,7 +48,8 @@ pub fn run(args: &RunArgs, color: bool) -> Outcome {
     let wall = Instant::now();
     let overrides = args.input.overrides.parse()?;
     let limit = args.limits.memory.bytes()?;
-    let plan = load_plan(&args.input, &overrides, color)?;
+    let run_limits = args.limits.memory.run_limits()?;
+    let plan = load_plan(&args.input, &overrides, &run_limits, color)?;
     let out = args.output.out.as_deref();
     // The compiler's analytic estimate first: it needs no octree, so even `finest = 5 nm` on a
     // plate is refused at once with the estimate and the limit.

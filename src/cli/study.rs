@@ -131,7 +131,8 @@ fn run_code(e: &StudyError) -> Code {
 fn convergence(args: &ConvergenceArgs, color: bool) -> Outcome {
     let overrides = args.input.overrides.parse()?;
     let limit = args.limits.memory.bytes()?;
-    let base = load_plan(&args.input, &overrides, color)?;
+    let run_limits = args.limits.memory.run_limits()?;
+    let base = load_plan(&args.input, &overrides, &run_limits, color)?;
     let file = args.input.file.as_path();
     let settings = args.settings();
     let level_plans =
@@ -139,7 +140,21 @@ fn convergence(args: &ConvergenceArgs, color: bool) -> Outcome {
     let analytic =
         analytic_reference(&base).map_err(|e| study_problem(Code::StudyReference, &e).report())?;
     // Every level is estimated before any runs: a study that cannot finish is refused at
-    // once, not after an hour of coarse levels.
+    // once, not after an hour of coarse levels. The finer levels take more steps than the
+    // recipe: each is held to the step and disk limits.
+    for level in &level_plans {
+        let found = hotm::compile::check_limits(&level.plan, &run_limits);
+        if hotm::diagnostic::has_errors(&found) {
+            eprintln!(
+                "level {} (finest {:.1} um, step factor {}):",
+                level.index,
+                level.plan.resolution.finest_m * 1e6,
+                level.step_factor
+            );
+            report::print_diagnostics(&found, &hotm::Sources::default(), color);
+            return Err(report::refused(&found));
+        }
+    }
     let mut too_big = Vec::new();
     for level in &level_plans {
         let e = estimate_level(level, limit)

@@ -4,7 +4,7 @@
 //! `width-map.png`; `--emit-plans DIR` writes one plan per case and an index instead of
 //! running. A case that fails or is refused is reported and the others still run.
 
-use super::args::{cores, thread_count, MemoryLimit, ProgressArgs, RecipeInput, ResultOutput};
+use super::args::{cores, thread_count, ProgressArgs, RecipeInput, ResultOutput, SizeLimits};
 use super::output_folder::OutputFolder;
 use super::progress::Progress;
 use super::report::{self, cannot_write, load_error, Failed, Outcome, Problem};
@@ -15,7 +15,7 @@ use hotm::output::process_map_png::{
     draw_line_plot, draw_process_map, short_number, LinePlot, MapAxis, MapCell, ProcessMap,
 };
 use hotm::study::sweep::{
-    cases_index_csv, compile_cases, concurrent_jobs, grid, layer_thickness, parse_vary,
+    cases_index_csv, compile_cases_with, concurrent_jobs, grid, layer_thickness, parse_vary,
     plan_file_name, resolve_axes, run_cases, to_csv, Axis, CaseResult, CaseStatus, CompiledCase,
     Criteria, LayerThicknessSource, RunSettings, SweepError, SweepReport, KEYHOLE_DEPTH_TO_WIDTH,
 };
@@ -53,7 +53,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "LENGTH")]
     pub layer_thickness: Option<String>,
     #[command(flatten)]
-    pub memory: MemoryLimit,
+    pub memory: SizeLimits,
     #[command(flatten)]
     pub progress: ProgressArgs,
 }
@@ -77,13 +77,15 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
         }
     };
     let limit = args.memory.bytes()?;
+    let run_limits = args.memory.run_limits()?;
     let axes =
         resolve_axes(&FsWorld, file, &overrides, &specs).map_err(|e| sweep_error(e, color))?;
-    let compiled = compile_cases(
+    let compiled = compile_cases_with(
         &FsWorld,
         file,
         args.input.scene.as_deref(),
         grid(&axes, &overrides),
+        &run_limits,
     )
     .map_err(|e| sweep_error(e, color))?;
     report::print_diagnostics(&compiled.warnings, &compiled.sources, color);

@@ -14,6 +14,7 @@
 //! model's, not a keyhole's.
 
 use crate::compile::memory::format_bytes;
+use crate::compile::Limits;
 use crate::diagnostic::{did_you_mean, has_errors, Diagnostic};
 use crate::kernel::build::{estimate_counts, BuildOptions};
 use crate::kernel::run::{DiscretizationChoice, NoObserver, RunOptions};
@@ -433,18 +434,30 @@ pub struct CompiledSweep {
     pub sources: Sources,
 }
 
-/// Compile every case up front (a recipe error in any case stops the sweep before it runs).
+/// Compile every case up front (a recipe error in any case stops the sweep before it runs),
+/// each held to the step and disk limits of [`Limits::default`].
 pub fn compile_cases(
     world: &dyn World,
     path: &Path,
     scene: Option<&str>,
     specs: Vec<CaseSpec>,
 ) -> Result<CompiledSweep, SweepError> {
+    compile_cases_with(world, path, scene, specs, &Limits::default())
+}
+
+/// [`compile_cases`] with each case held to `limits` (`--max-steps`, `--max-disk`).
+pub fn compile_cases_with(
+    world: &dyn World,
+    path: &Path,
+    scene: Option<&str>,
+    specs: Vec<CaseSpec>,
+    limits: &Limits,
+) -> Result<CompiledSweep, SweepError> {
     let mut cases = Vec::with_capacity(specs.len());
     let mut first: Option<(Vec<Diagnostic>, Sources)> = None;
     for spec in specs {
         let loaded = crate::load(world, path, &spec.overrides)?;
-        let (plan, found) = crate::compile(&loaded, scene);
+        let (plan, found) = crate::compile_with(&loaded, scene, limits);
         let mut diagnostics = loaded.diagnostics.clone();
         diagnostics.extend(found);
         crate::sort_diagnostics(&mut diagnostics);
