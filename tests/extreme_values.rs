@@ -305,3 +305,31 @@ fn estimates_never_loop_or_overflow_on_any_number() {
         })
         .unwrap();
 }
+
+/// An event file of 1e5 segments (1 mm hatches back and forth, as a slicer's file of short
+/// vectors makes) runs 0.05 ms in seconds: the octree refinement finds the segments near a
+/// cell through a tree (kernel::points::segment_index), not a pass over the path per cell,
+/// which took about 80 us per segment of the file whatever `until` is (27 s here). The 20 s
+/// bound of `hotm_on` is the hang detector.
+#[test]
+fn a_run_over_a_path_of_1e5_segments_takes_seconds() {
+    let mut events = String::from("Mode X(m) Y(m) Z(m) Power(W) tParam\n");
+    for i in 0..100_000 {
+        let x = if i % 2 == 0 { 5e-4 } else { -5e-4 };
+        events.push_str(&format!("0 {x:e} 0 0 150 1.0\n"));
+    }
+    let recipe = r#"use materials/in625
+scene s {
+  domain { shape = box(3 mm, 3 mm, 1 mm)  material = in625  temperature = 293 K }
+  resolution { finest = 25 um  coarsest = 400 um  refine_within = 100 um }
+  laser { power = 150 W  radius = 50 um  absorptivity = 0.35 }
+  scan = ornl("events.txt", unit = m)
+  until = 0.05 ms
+  output { melt_pool() }
+}
+"#;
+    let start = Instant::now();
+    let (code, stderr) = hotm_on("run", recipe, &[("events.txt", &events)]);
+    assert_eq!(code, Some(0), "{stderr}");
+    eprintln!("1e5 segments: {:.2} s", start.elapsed().as_secs_f64());
+}

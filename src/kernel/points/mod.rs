@@ -12,6 +12,7 @@
 
 pub mod gauss;
 pub mod octree;
+pub mod segment_index;
 pub mod spacing;
 
 use crate::kernel::discretization::{FaceId, MaterialPoints, Nodes, SurfacePoints};
@@ -132,11 +133,11 @@ impl Geometry {
             ));
         }
         let grid = RootGrid::new(self.min_m, self.max_m, self.finest_m, self.coarsest_m)?;
-        let band = RefinementBand {
-            segments: self.laser_on_segments.clone(),
-            half_width_m: self.refine_within_m,
-            top_z_m: self.max_m[2],
-        };
+        let band = RefinementBand::new(
+            self.laser_on_segments.clone(),
+            self.refine_within_m,
+            self.max_m[2],
+        );
         Octree::build(grid, &band, transition_cells, max_cells)
     }
 }

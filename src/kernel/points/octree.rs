@@ -13,6 +13,7 @@
 //! (the nodes) are deduplicated exactly through their integer coordinates, and nodes on the box
 //! faces get exactly the face coordinate.
 
+use super::segment_index::SegmentIndex;
 use crate::plan::planar::segment_rectangle_distance;
 use glam::{DVec2, DVec3};
 use std::collections::HashMap;
@@ -209,11 +210,13 @@ impl std::hash::Hasher for KeyHasher {
 
 pub type KeyBuildHasher = std::hash::BuildHasherDefault<KeyHasher>;
 
-/// The laser-on path as seen by refinement: segments projected onto the top face.
+/// The laser-on path as seen by refinement: segments projected onto the top face, with the
+/// tree that finds the segments near a cell.
 #[derive(Clone, Debug, Default)]
 pub struct RefinementBand {
     /// Segments (x0, y0, x1, y1), m.
-    pub segments: Vec<[f64; 4]>,
+    segments: Vec<[f64; 4]>,
+    index: SegmentIndex,
     /// In-plane half-width of the band, m.
     pub half_width_m: f64,
     /// z of the top face, m; the band reaches down to `top_z_m - half_width_m`.
@@ -221,6 +224,20 @@ pub struct RefinementBand {
 }
 
 impl RefinementBand {
+    pub fn new(segments: Vec<[f64; 4]>, half_width_m: f64, top_z_m: f64) -> Self {
+        RefinementBand {
+            index: SegmentIndex::new(&segments),
+            segments,
+            half_width_m,
+            top_z_m,
+        }
+    }
+
+    /// Segments (x0, y0, x1, y1), m.
+    pub fn segments(&self) -> &[[f64; 4]] {
+        &self.segments
+    }
+
     /// Smallest in-plane distance from an axis-aligned rectangle to the path, m.
     pub fn distance_to_rectangle(&self, lo: DVec2, hi: DVec2) -> f64 {
         self.segments
@@ -234,7 +251,14 @@ impl RefinementBand {
         if hi.z < self.top_z_m - self.half_width_m - margin_m {
             return false;
         }
-        self.distance_to_rectangle(lo.truncate(), hi.truncate()) <= self.half_width_m + margin_m
+        // The same answer as `distance_to_rectangle(..) <= half_width + margin`, by the
+        // index (a pass over the path costs as much per cell as the path is long).
+        self.index.any_within(
+            &self.segments,
+            lo.truncate().to_array(),
+            hi.truncate().to_array(),
+            self.half_width_m + margin_m,
+        )
     }
 }
 
