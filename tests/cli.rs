@@ -92,8 +92,13 @@ fn exit_codes_follow_the_table_for_every_command() {
     assert_eq!(code(&plan), 0, "{}", stderr(&plan));
     let plan_file = dir.join("plan.json");
     std::fs::write(&plan_file, &plan.stdout).unwrap();
+    let mut broken_plan: serde_json::Value = serde_json::from_slice(&plan.stdout).unwrap();
+    broken_plan["domain"]["material"] = serde_json::json!(5);
+    let bad_material_plan = dir.join("bad-material.json");
+    std::fs::write(&bad_material_plan, broken_plan.to_string()).unwrap();
     let p = |path: &PathBuf| path.to_str().unwrap_or_default().to_string();
     let (broken, not_a_plan, plan_file) = (p(&broken), p(&not_a_plan), p(&plan_file));
+    let bad_material_plan = p(&bad_material_plan);
     let (formatted, messy) = (p(&formatted), p(&messy));
     let under_a_file = format!("{}/out", p(&a_file));
     let png_under_a_file = format!("{under_a_file}.png");
@@ -275,6 +280,8 @@ fn exit_codes_follow_the_table_for_every_command() {
         row(&["scan", "export", ET], 0, ""),
         row(&["scan", "export", &broken], 1, "amr::syntax"),
         row(&["scan", "export", "no/such/file.amr"], 2, "io::read"),
+        row(&["scan", "export", ET, "--unit", "parsec"], 1, "cli::value"),
+        row(&["scan"], 2, "cli::usage"),
         row(
             &["scan", "export", ET, "--output", &under_a_file],
             2,
@@ -283,11 +290,17 @@ fn exit_codes_follow_the_table_for_every_command() {
         // stdlib
         row(&["stdlib"], 0, ""),
         row(&["stdlib", "--json"], 0, ""),
+        row(&["stdlib", "--frobnicate"], 2, "cli::usage"),
         // fmt
         row(&["fmt", "--check", &formatted], 0, ""),
         row(&["fmt", "--check", &messy], 1, ""),
         row(&["fmt", &broken], 1, "amr::syntax"),
         row(&["fmt", "no/such/file.amr"], 2, "io::read"),
+        row(&["fmt"], 2, "cli::usage"),
+        // A plan file that breaks a field is bad input (1), as a recipe would be.
+        row(&["run", &bad_material_plan], 1, "domain.material"),
+        row(&["study"], 2, "cli::usage"),
+        row(&["sweep", ET], 2, "cli::usage"),
     ];
     let mut wrong = Vec::new();
     for r in &rows {
