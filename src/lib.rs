@@ -125,10 +125,20 @@ pub fn load_text(
 /// Compile one scene of a loaded recipe into a plan (`scene`: its name; None: the only one).
 /// Refuses (None, no new diagnostics) when the recipe already has errors.
 pub fn compile(loaded: &Loaded, scene: Option<&str>) -> (Option<Plan>, Vec<Diagnostic>) {
+    compile_with(loaded, scene, &compile::Limits::default())
+}
+
+/// [`compile`] with the run's size held to `limits` (the command line's `--max-steps` and
+/// `--max-disk`).
+pub fn compile_with(
+    loaded: &Loaded,
+    scene: Option<&str>,
+    limits: &compile::Limits,
+) -> (Option<Plan>, Vec<Diagnostic>) {
     if diagnostic::has_errors(&loaded.diagnostics) {
         return (None, Vec::new());
     }
-    compile::compile(&loaded.recipe, scene)
+    compile::compile_with(&loaded.recipe, scene, limits)
 }
 
 /// Load and compile the recipe at `path` in one call (what `hotm plan` and `hotm run` do):
@@ -139,8 +149,19 @@ pub fn compile_file(
     overrides: &[Override],
     scene: Option<&str>,
 ) -> Result<Compiled, LoadError> {
+    compile_file_with(world, path, overrides, scene, &compile::Limits::default())
+}
+
+/// [`compile_file`] with the run's size held to `limits`.
+pub fn compile_file_with(
+    world: &dyn World,
+    path: impl AsRef<Path>,
+    overrides: &[Override],
+    scene: Option<&str>,
+    limits: &compile::Limits,
+) -> Result<Compiled, LoadError> {
     let loaded = load(world, path, overrides)?;
-    let (plan, found) = compile(&loaded, scene);
+    let (plan, found) = compile_with(&loaded, scene, limits);
     let mut diagnostics = loaded.diagnostics;
     diagnostics.extend(found);
     sort_diagnostics(&mut diagnostics);
@@ -161,27 +182,43 @@ pub struct Compiled {
 }
 
 /// Everything short of running: load, check, and compile every scene (scan expansion,
-/// physics, estimates). The returned diagnostics are all that was found.
+/// physics, estimates, and the run's size against the limits `hotm run` applies by default,
+/// `compile::Limits::machine()`, memory included). The returned diagnostics are all that was
+/// found.
 pub fn check(
     world: &dyn World,
     path: impl AsRef<Path>,
     overrides: &[Override],
 ) -> Result<Checked, LoadError> {
+    check_with(world, path, overrides, &compile::Limits::machine())
+}
+
+/// [`check`] with the run's size held to `limits` (the command line's `--max-memory`,
+/// `--max-steps` and `--max-disk`).
+pub fn check_with(
+    world: &dyn World,
+    path: impl AsRef<Path>,
+    overrides: &[Override],
+    limits: &compile::Limits,
+) -> Result<Checked, LoadError> {
     let loaded = load(world, path, overrides)?;
-    Ok(check_loaded(loaded))
+    Ok(check_loaded(loaded, limits))
 }
 
 /// [`check`] for a recipe held in memory.
 pub fn check_text(world: &dyn World, path: impl AsRef<Path>, text: &str) -> Checked {
-    check_loaded(load_text(world, path, text, &[]))
+    check_loaded(
+        load_text(world, path, text, &[]),
+        &compile::Limits::machine(),
+    )
 }
 
-fn check_loaded(loaded: Loaded) -> Checked {
+fn check_loaded(loaded: Loaded, limits: &compile::Limits) -> Checked {
     let mut diagnostics = loaded.diagnostics.clone();
     // Compiling a recipe with errors would mostly repeat them; compile only clean ones.
     if !diagnostic::has_errors(&diagnostics) {
         for scene in &loaded.recipe.scenes {
-            let (_, found) = compile::compile(&loaded.recipe, Some(&scene.name.value));
+            let (_, found) = compile::compile_with(&loaded.recipe, Some(&scene.name.value), limits);
             diagnostics.extend(found);
         }
     }

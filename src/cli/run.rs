@@ -43,7 +43,8 @@ pub fn run(args: &RunArgs, color: bool) -> Outcome {
     let started = Instant::now();
     let overrides = args.input.overrides.parse()?;
     let memory_limit_bytes = args.limits.memory.bytes()?;
-    let plan = load_plan(&args.input, &overrides, color)?;
+    let run_limits = args.limits.memory.run_limits()?;
+    let plan = load_plan(&args.input, &overrides, &run_limits, color)?;
     let out = args.output.out.as_deref();
     let settings = RunSettings {
         options: RunOptions {

@@ -146,7 +146,8 @@ fn report_stop(stop: &StoppedLevel) {
 fn convergence(args: &ConvergenceArgs, color: bool) -> Outcome {
     let overrides = args.input.overrides.parse()?;
     let limit = args.limits.memory.bytes()?;
-    let base = load_plan(&args.input, &overrides, color)?;
+    let run_limits = args.limits.memory.run_limits()?;
+    let base = load_plan(&args.input, &overrides, &run_limits, color)?;
     let file = args.input.file.as_path();
     let settings = args.settings();
     let level_plans =
@@ -163,10 +164,10 @@ fn convergence(args: &ConvergenceArgs, color: bool) -> Outcome {
         settings.repeat,
         if settings.repeat == 1 { "" } else { "s" }
     );
-    // Every level is checked before any runs (its plan, its body, its memory estimate): a
-    // refused level is reported at once, not after an hour of coarse levels, and the ladder
-    // stops refining below it.
-    let ladder = ladder(&level_plans, limit);
+    // Every level is checked before any runs (its plan, its steps and snapshots, its body, its
+    // memory estimate): a refused level is reported at once, not after an hour of coarse
+    // levels, and the ladder stops refining below it.
+    let ladder = ladder(&level_plans, limit, &run_limits);
     for stop in &ladder.stopped {
         report_stop(stop);
     }

@@ -1,5 +1,6 @@
 //! Which levels of the ladder run: each level checked before anything runs (its plan through
-//! `plan::validate`, its body counted, its memory estimate against the limit), and the levels
+//! `plan::validate`, its steps and snapshots against the step and disk limits, its body
+//! counted, its memory estimate against the limit), and the levels
 //! that did not run to the end, each with the `Code` of why.
 //!
 //! The levels that run are consecutive: from the coarsest level that passes its check up to
@@ -12,6 +13,7 @@
 use super::error::StudyError;
 use super::levels::{estimate_level, nominal_step_s, Level, LevelEstimate};
 use crate::compile::memory::format_bytes;
+use crate::compile::{check_limits, Limits};
 use crate::diagnostic::Code;
 use serde::Serialize;
 use std::ops::Range;
@@ -82,12 +84,25 @@ impl StoppedLevel {
 
 /// Check one level before anything runs: refused (with its code and message) when
 /// `plan::validate` finds an error in its plan (`amr::coarse_resolution` for a spacing coarser
-/// than the spot), when its body cannot be counted (`kernel::discretization`), or when its
-/// estimate exceeds `limit_bytes` (`amr::memory_limit`); else its estimate.
-pub fn check_level(level: &Level, limit_bytes: Option<u64>) -> Result<LevelEstimate, StoppedLevel> {
+/// than the spot), when its estimated steps or snapshots exceed `limits` (`amr::step_limit`,
+/// `amr::disk_limit`: a finer level takes more steps than the recipe), when its body cannot be
+/// counted (`kernel::discretization`), or when its estimate exceeds `limit_bytes`
+/// (`amr::memory_limit`); else its estimate.
+pub fn check_level(
+    level: &Level,
+    limit_bytes: Option<u64>,
+    limits: &Limits,
+) -> Result<LevelEstimate, StoppedLevel> {
     let refused =
         |code, text: String| StoppedLevel::new(level, LevelStatus::Refused, Some(code), text);
-    let diagnostics = crate::plan::validate(&level.plan);
+    // Memory is checked below against the counted body, which is closer than the plan's
+    // analytic estimate.
+    let size_limits = Limits {
+        memory_bytes: None,
+        ..*limits
+    };
+    let mut diagnostics = crate::plan::validate(&level.plan);
+    diagnostics.extend(check_limits(&level.plan, &size_limits));
     if let Some(d) = diagnostics.iter().find(|d| d.is_error()) {
         let text = match &d.help {
             Some(help) => format!("{}; {help}", d.message),
@@ -122,10 +137,10 @@ pub struct Ladder {
 }
 
 /// Check every level (see [`check_level`]) and choose the consecutive levels that run.
-pub fn ladder(levels: &[Level], limit_bytes: Option<u64>) -> Ladder {
+pub fn ladder(levels: &[Level], limit_bytes: Option<u64>, limits: &Limits) -> Ladder {
     let checks: Vec<Option<StoppedLevel>> = levels
         .iter()
-        .map(|level| check_level(level, limit_bytes).err())
+        .map(|level| check_level(level, limit_bytes, limits).err())
         .collect();
     let start = checks
         .iter()
@@ -232,7 +247,7 @@ mod tests {
         let estimate = |k: usize| estimate_level(&levels[k], None).unwrap().memory_bytes;
         assert!(estimate(2) < estimate(3));
         // Level 3 is over the limit: levels 0 to 2 run.
-        let l = ladder(&levels, Some(estimate(2)));
+        let l = ladder(&levels, Some(estimate(2)), &Limits::none());
         assert_eq!(l.run, 0..3);
         assert_eq!(
             statuses(&l),
@@ -240,18 +255,18 @@ mod tests {
         );
         assert!(l.stopped[0].diagnostic.contains("more than the limit"));
         // Levels 2 and 3 are over it: both refused, 0 and 1 run.
-        let l = ladder(&levels, Some(estimate(1)));
+        let l = ladder(&levels, Some(estimate(1)), &Limits::none());
         assert_eq!(l.run, 0..2);
         assert_eq!(l.stopped.len(), 2);
         // Only level 0 fits: nothing runs.
-        let l = ladder(&levels, Some(estimate(0)));
+        let l = ladder(&levels, Some(estimate(0)), &Limits::none());
         assert!(l.run.is_empty());
         assert_eq!(l.stopped[0].status, LevelStatus::Skipped);
         assert!(l.stopped[1..]
             .iter()
             .all(|s| s.code == Some(Code::MemoryLimit)));
         // No limit: every level runs.
-        let l = ladder(&levels, None);
+        let l = ladder(&levels, None, &Limits::none());
         assert_eq!((l.run, l.stopped.len()), (0..4, 0));
     }
 
@@ -262,7 +277,7 @@ mod tests {
         let r = levels[0].plan.laser.radius_m;
         levels[0].plan.resolution.finest_m = 2.0 * r;
         levels[0].plan.resolution.coarsest_m = levels[0].plan.resolution.coarsest_m.max(2.0 * r);
-        let l = ladder(&levels, None);
+        let l = ladder(&levels, None, &Limits::none());
         assert_eq!(l.run, 1..4);
         assert_eq!(
             statuses(&l),
@@ -271,7 +286,7 @@ mod tests {
         // A refused level in the middle: the finer ones are skipped, not run.
         levels[2].plan.resolution.finest_m = 2.0 * r;
         levels[2].plan.resolution.coarsest_m = levels[2].plan.resolution.coarsest_m.max(2.0 * r);
-        let l = ladder(&levels, None);
+        let l = ladder(&levels, None, &Limits::none());
         assert!(l.run.is_empty(), "only level 1 could run");
         assert_eq!(
             statuses(&l),
@@ -285,5 +300,26 @@ mod tests {
         let skipped = skipped_after(&levels, 1, &(1..4));
         assert_eq!(skipped.iter().map(|s| s.index).collect::<Vec<_>>(), [2, 3]);
         assert!(skipped[0].diagnostic.contains("level 1, which failed"));
+    }
+
+    #[test]
+    fn a_level_over_the_step_limit_is_refused_with_its_code() {
+        let levels = ladder_of(3);
+        let steps = |k: usize| {
+            let plan = &levels[k].plan;
+            crate::compile::run_estimate::run_estimate(plan, &plan.estimate).time_steps
+        };
+        // Finer levels take more steps (their travel per step shrinks with the spacing).
+        assert!(steps(1) < steps(2), "{} {}", steps(1), steps(2));
+        let limits = Limits {
+            time_steps: Some(steps(1).ceil() as u64),
+            ..Limits::none()
+        };
+        let l = ladder(&levels, None, &limits);
+        assert_eq!(l.run, 0..2);
+        assert_eq!(
+            statuses(&l),
+            [(2, LevelStatus::Refused, Some(Code::StepLimit))]
+        );
     }
 }

@@ -5,6 +5,7 @@
 
 use super::error::SweepError;
 use super::grid::CaseSpec;
+use crate::compile::Limits;
 use crate::diagnostic::{has_errors, Code, Diagnostic};
 use crate::lang::recipe::ScanValue;
 use crate::{Plan, Sources, World};
@@ -43,11 +44,24 @@ pub struct CompiledSweep {
 /// Compile every case up front. A case with errors is refused (its first error kept) and the
 /// others compile; when no case compiles, the first case's diagnostics stop the sweep
 /// (`SweepError::Recipe`), since then the recipe itself, not one varied value, is at fault.
+/// Each case is held to the step and disk limits of [`Limits::default`].
 pub fn compile_cases(
     world: &dyn World,
     path: &Path,
     scene: Option<&str>,
     specs: Vec<CaseSpec>,
+) -> Result<CompiledSweep, SweepError> {
+    compile_cases_with(world, path, scene, specs, &Limits::default())
+}
+
+/// [`compile_cases`] with each case held to `limits` (`--max-steps`, `--max-disk`): a case
+/// over a limit is refused with its code like a case with a recipe error.
+pub fn compile_cases_with(
+    world: &dyn World,
+    path: &Path,
+    scene: Option<&str>,
+    specs: Vec<CaseSpec>,
+    limits: &Limits,
 ) -> Result<CompiledSweep, SweepError> {
     let mut cases = Vec::with_capacity(specs.len());
     let mut refused = Vec::new();
@@ -55,7 +69,7 @@ pub fn compile_cases(
     let mut first_refusal: Option<SweepError> = None;
     for spec in specs {
         let loaded = crate::load(world, path, &spec.overrides)?;
-        let (plan, found) = crate::compile(&loaded, scene);
+        let (plan, found) = crate::compile_with(&loaded, scene, limits);
         let mut diagnostics = loaded.diagnostics.clone();
         diagnostics.extend(found);
         crate::sort_diagnostics(&mut diagnostics);

@@ -26,7 +26,7 @@ mod run;
 mod vary;
 
 pub use axes::{column_name, resolve_axes, Axis, MAX_CASES};
-pub use compiled::{compile_cases, CompiledCase, CompiledSweep, RefusedCase};
+pub use compiled::{compile_cases, compile_cases_with, CompiledCase, CompiledSweep, RefusedCase};
 pub use csv::{cases_index_csv, plan_file_name, to_csv};
 pub use error::SweepError;
 pub use grid::{grid, CaseSpec};
