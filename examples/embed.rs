@@ -3,7 +3,7 @@
 //! recipe asks for into a folder (what `hotm run --out DIR` does, with its manifest).
 //!
 //! Run: `cargo run --release --example embed [OUT_DIR]` (default: `hotm-embed` in the system's
-//! temporary folder); a few seconds. `tests/api.rs` runs [`embed`] and checks what it returns.
+//! temporary folder); a few seconds. `tests/cli/api.rs` runs [`embed`] and checks what it returns.
 
 use hotm::{MemoryWorld, Observer, RunReport, RunSettings, StepView};
 use std::path::{Path, PathBuf};

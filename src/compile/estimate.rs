@@ -5,7 +5,7 @@
 //! 2:1 balance, without building it ([`lattice_counts`]: its refinement rule is a product of
 //! an in-plane and a depth condition, so only a quadtree of the top face is walked and the
 //! 3D counts are products). Measured against the kernel's octree
-//! (`tests/estimate_vs_octree.rs`, every recipe in `recipes/`): 0.97-1.00 of its nodes and
+//! (`tests/geometry/estimate_vs_octree.rs`, every recipe in `recipes/`): 0.97-1.00 of its nodes and
 //! material points, the difference being the cells the balance adds (it under-counts by at
 //! most 3 % there; `hotm run` re-checks memory on the octree's own count). Scenes whose top
 //! face would need more than [`MAX_TOP_FACE_CELLS`] cells fall back to the band model below,

@@ -13,7 +13,7 @@
 //! history, which a run with a few steps per pool length samples poorly: it can exceed the
 //! scan speed, impossible on a steady pool where `V = v cos(theta) <= v`. The crossing times
 //! themselves are much better determined, and a neighbour fit of their gradient uses many of
-//! them (tests/cli_run.rs checks it on the Eagar-Tsai recipe).
+//! them (tests/cli/cli_run.rs checks it on the Eagar-Tsai recipe).
 //! Chosen by measurement: docs/decisions/0026-solidification-velocity-isotherm-fit.md.
 //!
 //! # How

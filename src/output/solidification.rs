@@ -35,7 +35,7 @@
 //!   ([`super::isotherm_velocity`]: `1 / |grad t_s|` fitted over neighbouring points); this
 //!   per-event value stays for the ExaCA-style liquidus events.
 //!
-//! Verified in `tests/solidification.rs`: the moving front to round-off, and Rosenthal's moving
+//! Tested in `tests/heat/solidification.rs`: the moving front to round-off, and Rosenthal's moving
 //! point source, where `V = v |dT/dxi| / |grad T|` exactly, at second order in the time step.
 //!
 //! # Cost

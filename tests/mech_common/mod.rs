@@ -1,4 +1,4 @@
-//! Plans and discretizations for the mechanics tests (`tests/mech_*.rs`): small boxes on the
+//! Plans and discretizations for the mechanics tests (`tests/mech/mech_*.rs`): small boxes on the
 //! LME discretization that `hotm run` uses (`kernel::build`), with elastic or liquid test
 //! materials.
 #![allow(dead_code)]

@@ -5,7 +5,7 @@
 //! with mechanics it is rebuilt when a re-solve changes the supports, `update_configuration`)
 //! and whose values are re-assembled only when the point conductivities change. Both paths
 //! are gathers without atomics, parallel over points and nodes. `kernel::heat` picks the mode
-//! (see `ConductionMode`); `tests/heat_solver.rs` checks they agree.
+//! (see `ConductionMode`); `tests/heat/heat_parallel.rs` checks they agree.
 
 use super::index::InverseIndex;
 use crate::kernel::discretization::Discretization;

@@ -2,14 +2,14 @@
 //! so that the point quadrature passes the linear patch test exactly on graded octrees.
 //! It needs supports wider than a leaf's own nodes: with the default gamma 10 its node system
 //! is singular and the build stops with "conjugate gradients did not converge"
-//! (tests/lme_properties.rs builds it with gamma 1.8).
+//! (tests/heat/lme_properties.rs builds it with gamma 1.8).
 //! Off by default: docs/decisions/0005-gradient-correction-off.md.
 //!
 //! Why: Galerkin conduction with LME functions reproduces linear temperature fields only if
 //! the quadrature satisfies the discrete divergence theorem for every node,
 //! `sum_p v_p grad N_a(x_p) = int_boundary N_a n dA` (Chen, Hillman & Rueter, IJNME 95, 2013,
 //! "variationally consistent integration"). Gauss points in octree transition leaves miss it
-//! by a few percent (`tests/lme_conduction.rs`), which puts a floor under the conduction
+//! by a few percent (`tests/heat/lme_conduction.rs`), which puts a floor under the conduction
 //! error there that refinement does not lower.
 //!
 //! The correction, per point p with offsets d_a = x_a - x_p and C_p = sum_a N_a d_a d_a^T:

@@ -1,0 +1,22 @@
+//! Integration tests of the `hotm` command line and the public API: every command end to end,
+//! golden diagnostics, fuzzing, the limits of the parser, every committed recipe and doc block,
+//! and the stress suite. One test binary per theme (linking is most of the test build).
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod api;
+mod cli;
+mod cli_pictures;
+mod cli_plan_mechanics;
+mod cli_run;
+mod cli_scan;
+mod cli_study;
+mod cli_surface_height;
+mod cli_sweep;
+mod content;
+mod docs;
+mod fuzz;
+mod golden;
+mod limits;
+mod stress_suite;

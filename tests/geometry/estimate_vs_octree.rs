@@ -1,0 +1,83 @@
+//! The compiler's size estimate (`plan.estimate`, an analytic model of the octree made before
+//! anything is built) against the kernel's count of the octree it would really build
+//! (`kernel::build::estimate_counts`), on every recipe in `recipes/`: within 5 % either way
+//! (measured 2026-12-14: 0.97-1.00 of the nodes and of the material points; the estimate
+//! counts the tree before the kernel's 2:1 balance, which adds up to 3 %).
+
+use hotm::FsWorld;
+
+/// Recipes whose outputs the plan check refuses (`tests/cli/content.rs`, `REFUSED`): their geometry
+/// is compared with the `output { ... }` line left out (the estimate does not read outputs).
+const COMPARED_WITHOUT_OUTPUTS: &[&str] = &["recipes/stress/coarse-spacing.amr"];
+
+/// The compiled plan of `path`, or of its text without the `output` line when `recipe` is in
+/// `COMPARED_WITHOUT_OUTPUTS`; the diagnostics rendered when it does not compile.
+fn compile(path: &std::path::Path, recipe: &str) -> Result<hotm::Plan, String> {
+    let compiled = if COMPARED_WITHOUT_OUTPUTS.contains(&recipe) {
+        let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+        let without: String = text
+            .lines()
+            .filter(|l| !l.trim_start().starts_with("output {"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_ne!(without.len(), text.len(), "{recipe}: no output line");
+        let loaded = hotm::load_text(&FsWorld, path, &without, &[]);
+        let (plan, found) = hotm::compile(&loaded, None);
+        let mut diagnostics = loaded.diagnostics;
+        diagnostics.extend(found);
+        hotm::Compiled {
+            sources: loaded.sources,
+            plan,
+            diagnostics,
+        }
+    } else {
+        hotm::compile_file(&FsWorld, path, &[], None).map_err(|e| e.to_string())?
+    };
+    compiled
+        .plan
+        .ok_or_else(|| hotm::render(&compiled.diagnostics, &compiled.sources, false))
+}
+
+#[test]
+fn compiler_estimate_is_close_to_the_octree_count() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut report = Vec::new();
+    let mut recipes: Vec<std::path::PathBuf> = Vec::new();
+    let mut folders = vec![root.join("recipes")];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).expect("recipes/ is readable") {
+            let path = entry.expect("a directory entry").path();
+            if path.is_dir() {
+                folders.push(path);
+            } else if path.extension().is_some_and(|e| e == "amr") {
+                recipes.push(path);
+            }
+        }
+    }
+    recipes.sort();
+    for path in recipes {
+        let recipe = path
+            .strip_prefix(root)
+            .unwrap_or(&path)
+            .display()
+            .to_string();
+        let plan = compile(&path, &recipe).unwrap_or_else(|e| panic!("{recipe}: {e}"));
+        let counts =
+            hotm::kernel::build::estimate_counts(&plan).unwrap_or_else(|e| panic!("{e:?}"));
+        let node_ratio = plan.estimate.nodes as f64 / counts.nodes as f64;
+        let point_ratio = plan.estimate.material_points as f64 / counts.material_points as f64;
+        let bounds = 0.95..=1.05;
+        for (what, ratio) in [("nodes", node_ratio), ("material points", point_ratio)] {
+            assert!(
+                bounds.contains(&ratio),
+                "{recipe}: {what} estimate off by {ratio:.2}"
+            );
+        }
+        report.push(format!(
+            "{recipe}: estimate {} nodes / {} points, octree {} nodes / {} points (ratios {node_ratio:.2}, {point_ratio:.2})",
+            plan.estimate.nodes, plan.estimate.material_points, counts.nodes, counts.material_points
+        ));
+    }
+    assert!(!report.is_empty(), "no recipe found");
+    println!("{}", report.join("\n"));
+}
