@@ -1,6 +1,7 @@
 //! Integration tests of the heat kernel and the LME discretization under it: analytic
-//! references (Eagar-Tsai, semi-infinite body, Stefan), the energy ledger, time stepping,
-//! parallel against serial, the verification recipe and the solidification record.
+//! references (Eagar-Tsai, semi-infinite body, Stefan, a thin plate with evaporation), the
+//! energy ledger, time stepping, parallel against serial, the verification recipe and the
+//! solidification record.
 
 #[path = "../common/mod.rs"]
 mod common;
@@ -9,6 +10,7 @@ mod eagar_tsai_reference;
 mod heat_capacity_linear;
 mod heat_case_a_like;
 mod heat_eagar_tsai;
+mod heat_evaporation;
 mod heat_ledger;
 mod heat_material;
 mod heat_parallel;

@@ -9,7 +9,7 @@
 //!   a scene with every flux, and evaporation bounds the peak where conduction alone runs far
 //!   past boiling.
 
-mod common;
+use crate::common;
 use hotm::kernel::flux::gaussian_laser::Laser as Beam;
 use hotm::kernel::grid_fixture;
 use hotm::kernel::heat::losses::SurfaceLosses;
