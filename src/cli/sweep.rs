@@ -22,6 +22,7 @@ use hotm::study::sweep::{
     CompiledCase, Criteria, LayerThicknessSource, RefusedCase, RunSettings, SweepError,
     SweepReport, KEYHOLE_DEPTH_TO_WIDTH,
 };
+use hotm::plan::regime::KEYHOLE_NORMALISED_ENTHALPY;
 use hotm::{Code, FsWorld};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -131,10 +132,12 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
     if isotherm_k.is_none() {
         eprintln!("warning: the recipe measures no melt pool (`output {{ melt_pool(...) }}`): no length, width, depth, flags or maps");
     }
-    let boiling_k = first
-        .materials
-        .get(first.domain.material)
-        .and_then(|m| m.boiling_k);
+    let first_material = first.materials.get(first.domain.material);
+    let boiling_k = first_material.and_then(|m| m.boiling_k);
+    let conduction_normalised_enthalpy = first_material.and_then(|m| {
+        m.boiling_k
+            .map(|b| std::f64::consts::PI * b / m.liquidus_k)
+    });
     let settings = RunSettings {
         jobs,
         threads_per_case,
@@ -191,6 +194,8 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
             layer_thickness_source: layer_source,
             keyhole_depth_to_width: KEYHOLE_DEPTH_TO_WIDTH,
             boiling_k,
+            conduction_normalised_enthalpy,
+            keyhole_normalised_enthalpy: KEYHOLE_NORMALISED_ENTHALPY,
         },
         jobs,
         threads_per_case,
@@ -402,6 +407,9 @@ fn status_text(r: &CaseResult) -> String {
     if f.conduction_mode {
         parts.push("conduction".to_string());
     }
+    if f.transition {
+        parts.push("transition".to_string());
+    }
     if f.keyhole_risk {
         parts.push(format!("keyhole risk ({})", f.keyhole_reasons.join(", ")));
     }
@@ -463,15 +471,22 @@ fn table(report: &SweepReport) -> String {
         LayerThicknessSource::Recipe => "the recipe's layer thickness",
         LayerThicknessSource::Default => "default; the recipe has no layer thickness",
     };
+    let regime = match c.conduction_normalised_enthalpy {
+        Some(conduction) => format!(
+            "regime (King et al. 2014, normalised enthalpy N): conduction N < {conduction:.2} (pi T_b / T_m, boiling {:.0} K), transition up to {}, keyhole risk N > {}; depths beyond conduction are thermal-only, lower bounds",
+            c.boiling_k.unwrap_or(f64::NAN),
+            c.keyhole_normalised_enthalpy,
+            c.keyhole_normalised_enthalpy
+        ),
+        None => format!(
+            "keyhole risk: depth/width > {} (no boiling point in the recipe, so no King regime)",
+            c.keyhole_depth_to_width
+        ),
+    };
     let _ = writeln!(
         s,
-        "lack of fusion: depth < {} µm ({source}); keyhole risk: depth/width > {}{}",
-        short_number(c.layer_thickness_m * 1e6),
-        c.keyhole_depth_to_width,
-        c.boiling_k.map_or(
-            " (no boiling point in the recipe)".to_string(),
-            |b| format!(" or peak T > {b:.0} K (boiling)")
-        )
+        "lack of fusion: depth < {} µm ({source}); {regime}",
+        short_number(c.layer_thickness_m * 1e6)
     );
     s
 }
@@ -496,12 +511,22 @@ fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), Str
         "lack of fusion: D < {} µm ({source})",
         short_number(c.layer_thickness_m * 1e6)
     );
-    let keyhole_label = match c.boiling_k {
-        Some(b) => format!("keyhole risk: D/W > 0.5 or T > {b:.0} K"),
-        None => "keyhole risk: D/W > 0.5".to_string(),
+    let keyhole_label = match c.conduction_normalised_enthalpy {
+        Some(_) => format!(
+            "keyhole risk: N > {} (King 2014)",
+            c.keyhole_normalised_enthalpy
+        ),
+        None => format!("keyhole risk: D/W > {}", c.keyhole_depth_to_width),
+    };
+    let transition_label = match c.conduction_normalised_enthalpy {
+        Some(conduction) => format!(
+            "transition: {conduction:.2} <= N <= {}",
+            c.keyhole_normalised_enthalpy
+        ),
+        None => "transition: needs a boiling point".to_string(),
     };
     let subtitle = format!(
-        "{} ({}); melt pool at the {:.0} K isotherm; no recoil or melt flow modelled (evaporation as physics = auto decides): keyhole-risk depths are thermal-model depths",
+        "{} ({}); melt pool at the {:.0} K isotherm; no recoil or melt flow modelled (evaporation as physics = auto decides): transition and keyhole depths are thermal-only, lower bounds",
         report.scene,
         report.recipe,
         report.isotherm_k.unwrap_or(0.0)
@@ -509,6 +534,7 @@ fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), Str
     let cell = |r: &CaseResult, value: Option<f64>| MapCell {
         value: value.map(|v| v * 1e6),
         lack_of_fusion: r.flags.as_ref().is_some_and(|f| f.lack_of_fusion),
+        transition: r.flags.as_ref().is_some_and(|f| f.transition),
         keyhole_risk: r.flags.as_ref().is_some_and(|f| f.keyhole_risk),
         failed: r.status != CaseStatus::Ok,
     };
@@ -536,6 +562,7 @@ fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), Str
                     )
                 }),
                 lack_of_fusion_label: lof_label.clone(),
+                transition_label: transition_label.clone(),
                 keyhole_label: keyhole_label.clone(),
             }),
             [x, y] => {
@@ -553,7 +580,8 @@ fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), Str
                     value_title: format!("{what} (µm)"),
                     cells,
                     lack_of_fusion_label: lof_label.clone(),
-                    keyhole_label: keyhole_label.clone(),
+                    transition_label: transition_label.clone(),
+                keyhole_label: keyhole_label.clone(),
                 })
             }
             _ => {

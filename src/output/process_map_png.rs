@@ -1,7 +1,7 @@
 //! Process-map pictures (PNG) of a sweep: a value (melt-pool depth or width) over two varied
 //! quantities as a grid of coloured cells (viridis, colour bar with units, the value printed
-//! in each cell when it fits), with lack-of-fusion cells hatched, keyhole-risk cells outlined
-//! in red, failed or refused cells grey, and a legend; over one varied quantity, a line plot
+//! in each cell when it fits), with lack-of-fusion cells hatched, transition cells outlined in
+//! purple, keyhole-risk cells outlined in red, failed or refused cells grey, and a legend; over one varied quantity, a line plot
 //! with the same flags as marker colours. Pure drawing: the caller gives values in display
 //! units (e.g. W, m/s, um) and the flags per cell.
 
@@ -17,6 +17,7 @@ pub const LINE_HEIGHT_PX: u32 = 640;
 
 const PLOT: [i64; 4] = [150, 90, 770, 560]; // left, top, right, bottom
 const KEYHOLE: Rgb = Rgb(220, 20, 20);
+const TRANSITION: Rgb = Rgb(160, 60, 210);
 const FAILED: Rgb = Rgb(170, 170, 170);
 
 /// One axis of a map: its title with the unit ("power (W)") and its values in those units.
@@ -32,6 +33,8 @@ pub struct MapAxis {
 pub struct MapCell {
     pub value: Option<f64>,
     pub lack_of_fusion: bool,
+    /// Between conduction and keyhole (the surface boils).
+    pub transition: bool,
     pub keyhole_risk: bool,
     /// The case did not run to the end (failed or refused).
     pub failed: bool,
@@ -48,8 +51,10 @@ pub struct ProcessMap {
     /// The mapped value with its unit, e.g. "depth (µm)".
     pub value_title: String,
     pub cells: Vec<MapCell>,
-    /// Legend text of the lack-of-fusion and keyhole flags (with their thresholds).
+    /// Legend text of the lack-of-fusion, transition and keyhole flags (with their
+    /// thresholds).
     pub lack_of_fusion_label: String,
+    pub transition_label: String,
     pub keyhole_label: String,
 }
 
@@ -210,7 +215,8 @@ pub fn draw_process_map(map: &ProcessMap) -> Result<Canvas, PictureError> {
     Ok(canvas)
 }
 
-/// Hatching (lack of fusion) and a red inset outline (keyhole risk), clipped to the cell.
+/// Hatching (lack of fusion) and an inset outline, purple (transition) or red (keyhole risk),
+/// clipped to the cell.
 fn decorate(canvas: &mut Canvas, [x0, y0, x1, y1]: [i64; 4], cell: &MapCell) {
     if cell.lack_of_fusion {
         for y in y0..y1 {
@@ -221,9 +227,16 @@ fn decorate(canvas: &mut Canvas, [x0, y0, x1, y1]: [i64; 4], cell: &MapCell) {
             }
         }
     }
-    if cell.keyhole_risk {
+    let outline = if cell.keyhole_risk {
+        Some(KEYHOLE)
+    } else if cell.transition {
+        Some(TRANSITION)
+    } else {
+        None
+    };
+    if let Some(colour) = outline {
         for inset in 2..6 {
-            canvas.stroke_rect(x0 + inset, y0 + inset, x1 - inset, y1 - inset, KEYHOLE);
+            canvas.stroke_rect(x0 + inset, y0 + inset, x1 - inset, y1 - inset, colour);
         }
     }
 }
@@ -269,7 +282,7 @@ fn label_stride(values: &[f64], cell_px: f64) -> usize {
 }
 
 fn legend(canvas: &mut Canvas, x: i64, y: i64, map: &ProcessMap) {
-    let entries: [(MapCell, Rgb, &str); 4] = [
+    let entries: [(MapCell, Rgb, &str); 5] = [
         (
             MapCell::default(),
             ColourMap::Viridis.at(0.6),
@@ -282,6 +295,14 @@ fn legend(canvas: &mut Canvas, x: i64, y: i64, map: &ProcessMap) {
             },
             ColourMap::Viridis.at(0.6),
             map.lack_of_fusion_label.as_str(),
+        ),
+        (
+            MapCell {
+                transition: true,
+                ..MapCell::default()
+            },
+            ColourMap::Viridis.at(0.6),
+            map.transition_label.as_str(),
         ),
         (
             MapCell {
@@ -320,6 +341,7 @@ pub struct LinePlot {
     pub cells: Vec<MapCell>,
     pub reference: Option<(f64, String)>,
     pub lack_of_fusion_label: String,
+    pub transition_label: String,
     pub keyhole_label: String,
 }
 
@@ -376,6 +398,8 @@ pub fn draw_line_plot(plot: &LinePlot) -> Result<Canvas, PictureError> {
                 v,
                 if c.keyhole_risk {
                     KEYHOLE
+                } else if c.transition {
+                    TRANSITION
                 } else if c.lack_of_fusion {
                     lof
                 } else {
@@ -396,6 +420,7 @@ pub fn draw_line_plot(plot: &LinePlot) -> Result<Canvas, PictureError> {
         &[
             (conduction, "conduction mode, no flag"),
             (lof, plot.lack_of_fusion_label.as_str()),
+            (TRANSITION, plot.transition_label.as_str()),
             (KEYHOLE, plot.keyhole_label.as_str()),
             (FAILED, "failed or refused (drawn at 0)"),
         ],
@@ -427,7 +452,7 @@ mod tests {
             value: Some(v),
             lack_of_fusion: lof,
             keyhole_risk: key,
-            failed: false,
+            ..MapCell::default()
         };
         let map = ProcessMap {
             title: "t".into(),
@@ -451,6 +476,7 @@ mod tests {
                 cell(30.0, false, false),
             ],
             lack_of_fusion_label: "lof".into(),
+            transition_label: "transition".into(),
             keyhole_label: "keyhole".into(),
         };
         let canvas = draw_process_map(&map).unwrap();
@@ -476,6 +502,25 @@ mod tests {
         };
         assert!(hatch_in(left + 10, bottom - 80) > 300);
         assert_eq!(hatch_in(right - 80, top + 10), 0);
+        // A transition cell alone: the purple outline 3 px inside its corner.
+        let transition = draw_process_map(&ProcessMap {
+            x: MapAxis {
+                title: "power (W)".into(),
+                values: vec![100.0],
+            },
+            y: MapAxis {
+                title: "speed (m/s)".into(),
+                values: vec![0.2],
+            },
+            cells: vec![MapCell {
+                value: Some(20.0),
+                transition: true,
+                ..MapCell::default()
+            }],
+            ..map.clone()
+        })
+        .unwrap();
+        assert_eq!(transition.pixel(left + 3, top + 3), Some(TRANSITION));
         assert!(draw_process_map(&ProcessMap {
             cells: vec![],
             ..map

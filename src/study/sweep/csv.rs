@@ -14,7 +14,7 @@ pub fn to_csv(axes: &[Axis], results: &[CaseResult]) -> String {
     for a in axes {
         let _ = write!(s, ",{}", a.column());
     }
-    s.push_str(",status,length_m,width_m,depth_m,peak_temperature_K,cooling_rate_K_per_s,balance_error,wall_time_s,nodes,steps,lack_of_fusion,conduction_mode,keyhole_risk,keyhole_reasons,code,diagnostic\n");
+    s.push_str(",status,length_m,width_m,depth_m,peak_temperature_K,cooling_rate_K_per_s,balance_error,wall_time_s,nodes,steps,regime,normalised_enthalpy,lack_of_fusion,conduction_mode,transition,keyhole_risk,keyhole_reasons,code,diagnostic\n");
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
     let opt_n = |x: Option<usize>| x.map_or(String::new(), |v| v.to_string());
     for r in results {
@@ -36,7 +36,7 @@ pub fn to_csv(axes: &[Axis], results: &[CaseResult]) -> String {
             .map_or(String::new(), |x| x.keyhole_reasons.join("; "));
         let _ = writeln!(
             s,
-            ",{status},{},{},{},{},{},{},{:.3},{},{},{},{},{},{},{},{}",
+            ",{status},{},{},{},{},{},{},{:.3},{},{},{},{},{},{},{},{},{},{},{}",
             opt(r.length_m),
             opt(r.width_m),
             opt(r.depth_m),
@@ -46,8 +46,14 @@ pub fn to_csv(axes: &[Axis], results: &[CaseResult]) -> String {
             r.wall_time_s,
             opt_n(r.nodes),
             opt_n(r.steps),
+            r.flags
+                .as_ref()
+                .and_then(|x| x.regime)
+                .map_or("", |x| x.name()),
+            opt(r.flags.as_ref().and_then(|x| x.normalised_enthalpy)),
             flag(|x| x.lack_of_fusion),
             flag(|x| x.conduction_mode),
+            flag(|x| x.transition),
             flag(|x| x.keyhole_risk),
             csv_field(&reasons),
             r.code.map_or("", |c| c.as_str()),

@@ -6,6 +6,7 @@
 use super::axes::Axis;
 use super::compiled::CompiledCase;
 use super::regime::classify;
+use crate::plan::regime::track_regime;
 use super::results::{CaseResult, CaseStatus};
 use crate::compile::memory::format_bytes;
 use crate::diagnostic::Code;
@@ -205,16 +206,11 @@ pub fn run_case(case: &CompiledCase, axes: &[Axis], settings: &RunSettings) -> C
         result.length_m = Some(m.length_m);
         result.width_m = Some(m.width_m);
         result.depth_m = Some(m.depth_m);
-        let boiling = plan
-            .materials
-            .get(plan.domain.material)
-            .and_then(|m| m.boiling_k);
         result.flags = Some(classify(
             m.depth_m,
             m.width_m,
-            summary.peak_temperature_k,
             settings.layer_thickness_m,
-            boiling,
+            track_regime(plan).as_ref(),
         ));
     }
     result
