@@ -16,13 +16,13 @@ use hotm::output::atomic::write_atomic;
 use hotm::output::process_map_png::{
     draw_line_plot, draw_process_map, short_number, LinePlot, MapAxis, MapCell, ProcessMap,
 };
+use hotm::plan::regime::KEYHOLE_NORMALISED_ENTHALPY;
 use hotm::study::sweep::{
     cases_index_csv, compile_cases_with, concurrent_jobs, grid, in_case_order, layer_thickness,
     parse_vary, plan_file_name, resolve_axes, run_cases, to_csv, Axis, CaseResult, CaseStatus,
     CompiledCase, Criteria, LayerThicknessSource, RefusedCase, RunSettings, SweepError,
     SweepReport, KEYHOLE_DEPTH_TO_WIDTH,
 };
-use hotm::plan::regime::KEYHOLE_NORMALISED_ENTHALPY;
 use hotm::{Code, FsWorld};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -134,10 +134,8 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
     }
     let first_material = first.materials.get(first.domain.material);
     let boiling_k = first_material.and_then(|m| m.boiling_k);
-    let conduction_normalised_enthalpy = first_material.and_then(|m| {
-        m.boiling_k
-            .map(|b| std::f64::consts::PI * b / m.liquidus_k)
-    });
+    let conduction_normalised_enthalpy =
+        first_material.and_then(|m| m.boiling_k.map(|b| std::f64::consts::PI * b / m.liquidus_k));
     let settings = RunSettings {
         jobs,
         threads_per_case,
@@ -411,7 +409,7 @@ fn status_text(r: &CaseResult) -> String {
         parts.push("transition".to_string());
     }
     if f.keyhole_risk {
-        parts.push(format!("keyhole risk ({})", f.keyhole_reasons.join(", ")));
+        parts.push(format!("keyhole risk: {}", f.keyhole_reasons.join(", ")));
     }
     parts.join(", ")
 }
@@ -581,7 +579,7 @@ fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), Str
                     cells,
                     lack_of_fusion_label: lof_label.clone(),
                     transition_label: transition_label.clone(),
-                keyhole_label: keyhole_label.clone(),
+                    keyhole_label: keyhole_label.clone(),
                 })
             }
             _ => {

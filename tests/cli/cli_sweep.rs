@@ -83,12 +83,15 @@ fn two_by_two_sweep_writes_csv_json_and_maps_with_physical_trends() {
             num(c, "peak_temperature_K") > 1563.0,
             "every case melts: {c}"
         );
-        // Flags follow the stated criteria from the reported numbers.
+        // Flags follow the stated criteria from the reported numbers: no boiling point in
+        // the verification material, so no King regime and depth/width decides keyholes.
         let (d, w) = (num(c, "depth_m"), num(c, "width_m"));
         let flags = &c["flags"];
         assert_eq!(flags["lack_of_fusion"], d < 50e-6, "{c}");
         assert_eq!(flags["keyhole_risk"], d / w > 0.5, "{c}");
         assert_eq!(flags["conduction_mode"], d > 0.0 && d / w <= 0.5, "{c}");
+        assert_eq!(flags["regime"], serde_json::Value::Null, "{c}");
+        assert_eq!(flags["transition"], false, "{c}");
     }
     let depth = |k: usize| num(&cases[k], "depth_m");
     let width = |k: usize| num(&cases[k], "width_m");
@@ -127,7 +130,10 @@ fn two_by_two_sweep_writes_csv_json_and_maps_with_physical_trends() {
         "balance_error",
         "wall_time_s",
         "lack_of_fusion",
+        "regime",
+        "normalised_enthalpy",
         "conduction_mode",
+        "transition",
         "keyhole_risk",
     ] {
         assert!(header.contains(&column), "no {column} in {}", lines[0]);
@@ -162,14 +168,17 @@ fn two_by_two_sweep_writes_csv_json_and_maps_with_physical_trends() {
 
 #[test]
 fn flags_on_a_crafted_material_with_a_boiling_point() {
-    // The verification material given a boiling point of 3000 K, and a 30 um layer: at
-    // 0.4 m/s, 100 W peaks near 2450 K with an 18 um deep pool (lack of fusion, conduction)
-    // and 200 W near 4600 K with a 40 um pool (keyhole risk by boiling, fused).
+    // The verification material given a boiling point of 3000 K and the evaporation data of
+    // nickel, and a 30 um layer, at 0.4 m/s: 100 W (a pool about 18 um deep: lack of fusion,
+    // conduction), 450 W (transition) and 800 W (keyhole risk). The regime is King et al.
+    // 2014's, recomputed here from the recipe's constant properties:
+    // N = A P / (T_m sqrt(pi k rho c v sigma^3)), sigma = r / 2, conduction below
+    // pi T_b / T_m, keyhole above 30.
     let dir = scratch("flags");
     let recipe = std::fs::read_to_string(RECIPE).unwrap();
     let crafted = recipe.replace(
         "  liquidus = 1623 K\n",
-        "  liquidus = 1623 K\n  boiling = 3000 K\n",
+        "  liquidus = 1623 K\n  boiling = 3000 K\n  latent_heat_vaporization = 6.3e6 J/kg\n  molar_mass = 58.7 g/mol\n",
     );
     assert_ne!(crafted, recipe);
     let path = dir.join("boiling.amr");
@@ -177,7 +186,7 @@ fn flags_on_a_crafted_material_with_a_boiling_point() {
     let out = sweep(&[
         path.to_str().unwrap(),
         "--vary",
-        "power=100W..200W:2",
+        "power=100W..800W:3",
         "--set",
         "finest=40um",
         "--layer-thickness",
@@ -190,29 +199,56 @@ fn flags_on_a_crafted_material_with_a_boiling_point() {
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["criteria"]["boiling_K"], 3000.0);
     assert_eq!(json["criteria"]["layer_thickness_source"], "flag");
-    let cases = json["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 2);
-    for c in cases {
-        let (d, w, peak) = (
-            num(c, "depth_m"),
-            num(c, "width_m"),
-            num(c, "peak_temperature_K"),
-        );
-        let keyhole = d / w > 0.5 || peak > 3000.0;
-        assert_eq!(c["flags"]["lack_of_fusion"], d < 30e-6, "{c}");
-        assert_eq!(c["flags"]["keyhole_risk"], keyhole, "{c}");
-        assert_eq!(c["flags"]["conduction_mode"], !keyhole && d > 0.0, "{c}");
-    }
-    // The crafted case really has both outcomes.
-    let (low, high) = (&cases[0]["flags"], &cases[1]["flags"]);
-    assert_eq!(low["lack_of_fusion"], true, "{low}");
-    assert_eq!(low["keyhole_risk"], false, "{low}");
-    assert_eq!(high["lack_of_fusion"], false, "{high}");
-    assert_eq!(high["keyhole_risk"], true, "{high}");
-    assert_eq!(
-        high["keyhole_reasons"],
-        serde_json::json!(["peak temperature above boiling"])
+    let conduction_below = std::f64::consts::PI * 3000.0 / 1623.0;
+    assert!(
+        (num(&json["criteria"], "conduction_normalised_enthalpy") - conduction_below).abs() < 1e-12
     );
+    assert_eq!(json["criteria"]["keyhole_normalised_enthalpy"], 30.0);
+    let cases = json["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 3);
+    let (k, rho, c, t_m, a, v, sigma) = (20.0, 8440.0, 600.0, 1623.0, 0.2, 0.4, 42.5e-6);
+    let mut regimes = Vec::new();
+    for case in cases {
+        assert_eq!(case["status"], "ok", "{case}");
+        let p = num(&case["values"], "power");
+        let n =
+            a * p / (t_m * (std::f64::consts::PI * k * rho * c * v * f64::powi(sigma, 3)).sqrt());
+        let flags = &case["flags"];
+        assert!(
+            (num(flags, "normalised_enthalpy") - n).abs() < 1e-9 * n,
+            "{case}"
+        );
+        let regime = if n < conduction_below {
+            "conduction"
+        } else if n <= 30.0 {
+            "transition"
+        } else {
+            "keyhole"
+        };
+        assert_eq!(flags["regime"], regime, "{case}");
+        let d = num(case, "depth_m");
+        assert_eq!(flags["lack_of_fusion"], d < 30e-6, "{case}");
+        assert_eq!(
+            flags["conduction_mode"],
+            regime == "conduction" && d > 0.0,
+            "{case}"
+        );
+        assert_eq!(flags["transition"], regime == "transition", "{case}");
+        assert_eq!(flags["keyhole_risk"], regime == "keyhole", "{case}");
+        assert!(num(case, "balance_error").abs() <= 1e-6, "{case}");
+        regimes.push(regime);
+    }
+    // The crafted cases really have all three regimes, and the first lacks fusion.
+    assert_eq!(regimes, ["conduction", "transition", "keyhole"]);
+    assert_eq!(cases[0]["flags"]["lack_of_fusion"], true);
+    assert_eq!(cases[2]["flags"]["lack_of_fusion"], false);
+    assert_eq!(
+        cases[2]["flags"]["keyhole_reasons"],
+        serde_json::json!(["N 31.5 > 30 (King et al. 2014)"])
+    );
+    let rows = csv_rows(&std::fs::read_to_string(dir.join("out").join("sweep.csv")).unwrap());
+    let csv_regimes: Vec<&str> = rows.iter().map(|r| r["regime"].as_str()).collect();
+    assert_eq!(csv_regimes, regimes);
     // One varied quantity: line plots.
     for name in ["depth-map.png", "width-map.png"] {
         assert_eq!(

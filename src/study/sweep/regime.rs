@@ -56,7 +56,7 @@ pub struct RegimeFlags {
     /// King's transition regime: the surface boils, recoil begins to depress it.
     pub transition: bool,
     pub keyhole_risk: bool,
-    /// Why keyhole risk is flagged: the normalised enthalpy above 30, or (no King regime)
+    /// Why keyhole risk is flagged: `N 31.5 > 30 (King et al. 2014)`, or (no King regime)
     /// `depth/width > 0.5`.
     pub keyhole_reasons: Vec<String>,
     /// King et al. 2014's regime of the case's track; None without a boiling point or a
@@ -80,7 +80,7 @@ pub fn classify(
         Some(r) => {
             if r.regime == Regime::Keyhole {
                 reasons.push(format!(
-                    "normalised enthalpy {:.1} > {} (King et al. 2014)",
+                    "N {:.1} > {} (King et al. 2014)",
                     r.normalised_enthalpy, r.keyhole_above
                 ));
             }
@@ -179,7 +179,7 @@ mod tests {
         assert!(f.keyhole_risk && !f.transition && !f.conduction_mode);
         assert_eq!(
             f.keyhole_reasons,
-            vec!["normalised enthalpy 45.0 > 30 (King et al. 2014)".to_string()]
+            vec!["N 45.0 > 30 (King et al. 2014)".to_string()]
         );
         // No boiling point, no King regime: only depth/width counts.
         let f = classify(55e-6, 150e-6, 50e-6, None);

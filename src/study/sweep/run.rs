@@ -6,7 +6,6 @@
 use super::axes::Axis;
 use super::compiled::CompiledCase;
 use super::regime::classify;
-use crate::plan::regime::track_regime;
 use super::results::{CaseResult, CaseStatus};
 use crate::compile::memory::format_bytes;
 use crate::diagnostic::Code;
@@ -14,6 +13,7 @@ use crate::kernel::build::{estimate_counts, BuildOptions};
 use crate::kernel::run::{DiscretizationChoice, NoObserver, RunOptions};
 use crate::measure::simulate;
 use crate::output::summary::Summary;
+use crate::plan::regime::track_regime;
 use crate::study::kernel_code;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
