@@ -524,7 +524,7 @@ fn write_outputs(out: &Path, report: &SweepReport, json: &str) -> Result<(), Str
         None => "transition: needs a boiling point".to_string(),
     };
     let subtitle = format!(
-        "{} ({}); melt pool at the {:.0} K isotherm; no recoil or melt flow modelled (evaporation as physics = auto decides): transition and keyhole depths are thermal-only, lower bounds",
+        "{} ({}); melt pool at the {:.0} K isotherm; no recoil or melt flow modelled (evaporation as physics = auto decides); transition and keyhole depths are thermal-only, lower bounds",
         report.scene,
         report.recipe,
         report.isotherm_k.unwrap_or(0.0)

@@ -2,7 +2,8 @@
 //!
 //! Evaporation (`kernel::flux::evaporation`) is on when the recipe says `physics { evaporation
 //! = on }`, or, under `auto`, when the scene can reach boiling: the surface peak estimate of
-//! `plan::regime` reaches `EVAPORATION_ONSET_FRACTION` of the domain material's boiling point.
+//! `plan::regime` reaches `EVAPORATION_ONSET_FRACTION` of the domain material's boiling point
+//! (or when `fields(vars = [recoil_pressure])` asks for its output).
 //! The estimate (King et al. 2014's `T_m N / pi` for a moving beam, the steady peak of a still
 //! Gaussian for a dwell) takes the properties at the melting point and ignores the latent heat,
 //! so it underestimates a run's peak; the onset fraction allows for that, calibrated on
@@ -15,7 +16,7 @@ use crate::diagnostic::{Code, Diagnostic, Span};
 use crate::lang::recipe;
 use crate::plan::physics::Switch;
 use crate::plan::regime::surface_peak_estimate_k;
-use crate::plan::{LeftOut, Operator, Plan};
+use crate::plan::{FieldVar, LeftOut, Operator, Plan};
 
 /// The fraction of the boiling point the surface peak estimate must reach for `auto` to turn
 /// evaporation on. Measured conduction-only runs peak above the estimate: AM-Bench 2018 cases
@@ -93,6 +94,9 @@ pub(super) fn decide(
             .with_help("add `boiling`, `latent_heat_vaporization` and `molar_mass` to the material (docs/materials.md), or leave evaporation out (`physics { evaporation = off }`)"),
         ),
         Switch::On => plan.physics.on.push(Operator::Evaporation),
+        Switch::Auto if asks_recoil_pressure(plan) && missing.is_empty() => {
+            plan.physics.on.push(Operator::Evaporation)
+        }
         Switch::Auto => match estimate {
             None if m.boiling_k.is_none() => plan.physics.left_out.push(left_out(format!(
                 "material `{}` has no boiling point",
@@ -130,9 +134,18 @@ pub(super) fn decide(
     }
 }
 
+/// Whether the plan's field snapshots ask for the recoil pressure, an output of evaporation.
+fn asks_recoil_pressure(plan: &Plan) -> bool {
+    plan.outputs
+        .fields
+        .as_ref()
+        .is_some_and(|f| f.vars.contains(&FieldVar::RecoilPressure))
+}
+
 /// Why a plan runs evaporation, for `hotm plan` (None when it does not: the plan's `left_out`
-/// then says why). Read back from the plan: the estimate when it reaches the onset, else only
-/// the recipe's `physics { evaporation = on }` can have turned it on.
+/// then says why). Read back from the plan: the estimate when it reaches the onset, else the
+/// `recoil_pressure` field, else only the recipe's `physics { evaporation = on }` can have
+/// turned it on.
 pub fn evaporation_reason(plan: &Plan) -> Option<String> {
     if !plan.physics.has(Operator::Evaporation) {
         return None;
@@ -142,6 +155,9 @@ pub fn evaporation_reason(plan: &Plan) -> Option<String> {
             "the surface peak estimate, {t:.0} K, reaches {}, {onset:.0} K, so the scene can reach boiling (runs peak 1.2-1.4 times the estimate)",
             onset_words(plan)
         ),
+        _ if asks_recoil_pressure(plan) => {
+            "the fields output asks for recoil_pressure (or the recipe turned it on)".into()
+        }
         _ => "turned on in the recipe (`physics { evaporation = on }`)".into(),
     })
 }

@@ -305,6 +305,7 @@ fn compile_scene(
                         "pressure" => Some(FieldVar::Pressure),
                         "young" => Some(FieldVar::Young),
                         "plastic_strain" => Some(FieldVar::PlasticStrain),
+                        "recoil_pressure" => Some(FieldVar::RecoilPressure),
                         _ => None,
                     })
                     .collect::<Vec<_>>();

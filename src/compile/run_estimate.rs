@@ -67,11 +67,19 @@ pub fn run_estimate(plan: &Plan, sizes: &Estimate) -> RunEstimate {
                         | FieldVar::Pressure
                         | FieldVar::Young
                         | FieldVar::PlasticStrain => 8.0,
-                        FieldVar::Temperature | FieldVar::Displacement => 0.0,
+                        FieldVar::Temperature
+                        | FieldVar::Displacement
+                        | FieldVar::RecoilPressure => 0.0,
                     })
                     .sum::<f64>();
             let mut per_snapshot = SNAPSHOT_HEADER_BYTES + sizes.material_points as f64 * per_point;
             if f.vars.contains(&FieldVar::Displacement) {
+                per_snapshot +=
+                    SNAPSHOT_HEADER_BYTES + sizes.nodes as f64 * SNAPSHOT_BYTES_PER_NODE;
+            }
+            // The top face's surface points (position, temperature, recoil pressure), at most
+            // as many as the nodes.
+            if f.vars.contains(&FieldVar::RecoilPressure) {
                 per_snapshot +=
                     SNAPSHOT_HEADER_BYTES + sizes.nodes as f64 * SNAPSHOT_BYTES_PER_NODE;
             }

@@ -2,12 +2,17 @@
 //! at the start, then whenever `every` has passed and at the end, the material points
 //! (`fields_NNNNN.vtu`: temperature and what `vars` asks of peak temperature, phase, melt-pool
 //! flag, von Mises stress, pressure, Young's modulus, plastic strain) and, when `vars` asks for
-//! displacement, the nodes (`nodes_NNNNN.vtu`: temperature and displacement), both at
-//! reference positions, in the ParaView series `fields.pvd`. Peak temperatures are tracked
-//! here when asked (`measure::peaks`).
+//! displacement, the nodes (`nodes_NNNNN.vtu`: temperature and displacement), and, when `vars`
+//! asks for `recoil_pressure`, the top face's surface points (`surface_NNNNN.vtu`: temperature
+//! and the recoil pressure `0.54 p_sat(T)` of `kernel::flux::evaporation`, Pa, where the
+//! surface is liquid, T at or above the liquidus, else 0), all at reference positions, in the
+//! ParaView series `fields.pvd`. Peak temperatures are tracked here when asked
+//! (`measure::peaks`).
 
 use super::pvd::PvdSeries;
 use super::vtu::{names, phase_id, VtuPiece};
+use crate::kernel::discretization::FaceId;
+use crate::kernel::flux::evaporation::Evaporation;
 use crate::kernel::mechanics::Mechanics;
 use crate::kernel::parallel::Parallelism;
 use crate::kernel::run::{Observer, StepView};
@@ -32,6 +37,10 @@ pub struct FieldSnapshots {
     peaks: Option<PeakTemperatures>,
     /// What `fields(vars = ...)` asks for (temperature is always written).
     vars: Vec<FieldVar>,
+    /// The evaporation law, when `vars` asks for the recoil pressure.
+    evaporation: Option<Evaporation>,
+    /// Temperatures at every surface point, K (filled when the recoil pressure is written).
+    surface_temperature: Vec<f64>,
     error: Option<String>,
 }
 
@@ -49,6 +58,18 @@ impl FieldSnapshots {
             return Ok(None);
         };
         let material = &plan.materials[plan.domain.material];
+        let evaporation = if f.vars.contains(&FieldVar::RecoilPressure) {
+            // `plan::validate` holds recoil_pressure to evaporation and evaporation to the
+            // material's data; checked again so that a plan built in code is refused, not run.
+            Some(Evaporation::of_material(material).ok_or_else(|| {
+                format!(
+                    "fields(vars = [recoil_pressure]) needs the evaporation data of material `{}` (boiling point, latent heat of vaporisation, molar mass)",
+                    material.id
+                )
+            })?)
+        } else {
+            None
+        };
         Ok(Some(FieldSnapshots {
             series: PvdSeries::new(&out.join("fields.pvd")),
             every_s: f.every_s,
@@ -64,6 +85,8 @@ impl FieldSnapshots {
                 .contains(&FieldVar::PeakTemperature)
                 .then(|| PeakTemperatures::new(parallelism, PeakSampling::default())),
             vars: f.vars.clone(),
+            evaporation,
+            surface_temperature: Vec::new(),
             error: None,
         }))
     }
@@ -179,7 +202,53 @@ impl FieldSnapshots {
                 .write_snapshot(view.time_s, 1, &file, &nodes)
                 .map_err(|e| e.to_string())?;
         }
+        if let Some(law) = self.evaporation {
+            self.write_surface(view, &law)?;
+        }
         self.count += 1;
+        Ok(())
+    }
+
+    /// The top face's surface points (part 2, `surface_NNNNN.vtu`): temperature interpolated
+    /// from the nodes as the evaporation flux sees it, and the recoil pressure `0.54 p_sat(T)`
+    /// where the surface is liquid (T at or above the liquidus), else 0.
+    fn write_surface(&mut self, view: &StepView, law: &Evaporation) -> Result<(), String> {
+        let surface = &view.discretization.surface;
+        self.surface_temperature.resize(surface.position.len(), 0.0);
+        view.discretization
+            .surface_supports
+            .interpolate(view.temperature_k, &mut self.surface_temperature);
+        let top: Vec<usize> = (0..surface.position.len())
+            .filter(|&i| surface.face[i] == FaceId::ZMax)
+            .collect();
+        let positions: Vec<DVec3> = top.iter().map(|&i| surface.position[i]).collect();
+        let temperature: Vec<f64> = top.iter().map(|&i| self.surface_temperature[i]).collect();
+        let recoil: Vec<f64> = temperature
+            .iter()
+            .map(|&t| {
+                if t >= self.liquidus_k {
+                    law.recoil_pressure_pa(t)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let scalars: [(&str, &[f64]); 2] = [
+            (names::TEMPERATURE_K, &temperature),
+            (names::RECOIL_PRESSURE_PA, &recoil),
+        ];
+        let piece = VtuPiece {
+            points: &positions,
+            scalars: &scalars,
+            vectors: &[],
+            int32s: &[],
+            uint8s: &[],
+            time_s: Some(view.time_s),
+        };
+        let file = format!("surface_{:05}.vtu", self.count);
+        self.series
+            .write_snapshot(view.time_s, 2, &file, &piece)
+            .map_err(|e| e.to_string())?;
         Ok(())
     }
 }

@@ -62,6 +62,9 @@ pub mod names {
     /// Equivalent plastic strain of the solid (J2 plasticity), 1 (Float64; 0 without a yield
     /// stress, reset by melting).
     pub const PLASTIC_STRAIN: &str = "plastic_strain";
+    /// Recoil pressure of the evaporating surface, `0.54 p_sat(T)`, Pa, absolute, 0 where the
+    /// surface is not liquid (Float64, top-face surface points).
+    pub const RECOIL_PRESSURE_PA: &str = "recoil_pressure_Pa";
 }
 
 /// Phase id of a temperature: 0 solid (`T <= solidus`), 1 mushy (`solidus < T < liquidus`),

@@ -462,6 +462,9 @@ pub enum FieldVar {
     Young,
     /// Equivalent plastic strain of the solid (J2 plasticity), per material point.
     PlasticStrain,
+    /// Recoil pressure `0.54 p_sat(T)` (Pa, absolute) at the top face's surface points where
+    /// the surface is liquid (T at or above the liquidus), 0 elsewhere; needs evaporation.
+    RecoilPressure,
 }
 
 /// Field snapshots for ParaView.

@@ -1059,3 +1059,137 @@ fn field_vars_are_honoured_and_mechanical_vars_need_mechanics() {
 fn flat(vectors: &[DVec3]) -> Vec<f64> {
     vectors.iter().flat_map(|v| v.to_array()).collect()
 }
+
+// ---------------------------------------------------------------------------------------------
+// The recoil pressure field.
+
+/// `fields(vars = [recoil_pressure])` writes the top face's surface points with their
+/// temperature and recoil pressure, which is the closed form `0.54 p0 exp(L_v M / R (1/T_b -
+/// 1/T))` (Clausius-Clapeyron about the normal boiling point, p0 = 101325 Pa; 0.54 of
+/// Anisimov 1968) of the point's temperature where the surface is liquid (at or above the
+/// liquidus) and 0 elsewhere. The material data are read from the run's `plan.json`; the
+/// formula is written out here. A 195 W beam of 50 um radius on IN625 at 0.8 m/s, so the
+/// last snapshot has a boiling surface; `physics = auto` turns evaporation on.
+#[test]
+fn recoil_pressure_field_is_the_closed_form_of_the_surface_temperature() {
+    let folder = scratch_folder("vtu-recoil");
+    let recipe = folder.join("recoil.amr");
+    std::fs::write(
+        &recipe,
+        "use materials/in625\n\
+         scene recoil {\n\
+           domain {\n\
+             shape = box(min = (-0.3 mm, 0 mm, -0.3 mm), max = (0.3 mm, 0.3 mm, 0 mm))\n\
+             material = in625\n\
+             temperature = 293 K\n\
+             symmetry = y\n\
+           }\n\
+           resolution { finest = 15 um  coarsest = 60 um  refine_within = 60 um }\n\
+           laser { power = 195 W  radius = 50 um  absorptivity = 0.3  profile = gaussian }\n\
+           scan = track(from = (-0.2 mm, 0 mm), to = (0.2 mm, 0 mm), speed = 0.8 m/s)\n\
+           physics = auto\n\
+           until = scan_end\n\
+           output { fields(every = 0.25 ms, vars = [recoil_pressure]) }\n\
+         }\n",
+    )
+    .unwrap();
+    let out = folder.join("out");
+    let output = Command::new(env!("CARGO_BIN_EXE_hotm"))
+        .arg("run")
+        .arg(&recipe)
+        .arg("--out")
+        .arg(&out)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "hotm run failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert!(
+        summary["physics"]
+            .as_array()
+            .unwrap()
+            .contains(&"evaporation".into()),
+        "{summary}"
+    );
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    let m = &plan["materials"][0];
+    let get = |k: &str| m[k].as_f64().unwrap();
+    let (t_b, l_v, molar, liquidus) = (
+        get("boiling_k"),
+        get("latent_heat_vaporization_j_per_kg"),
+        get("molar_mass_kg_per_mol"),
+        get("liquidus_k"),
+    );
+    let theta = l_v * molar / 8.314_462_618;
+    let closed_form = |t: f64| 0.54 * 101_325.0 * (theta * (1.0 / t_b - 1.0 / t)).exp();
+
+    // Every snapshot has its surface part (2) beside the points (0); no nodes file.
+    let series = read_pvd(&out.join("fields.pvd"));
+    let parts: Vec<u32> = series.iter().map(|e| e.1).collect();
+    assert_eq!(parts, [0, 2].repeat(parts.len() / 2), "{series:?}");
+    let last = read_vtu(&std::fs::read(out.join(&series.last().unwrap().2)).unwrap());
+    assert_eq!(
+        point_data_names(&last),
+        ["recoil_pressure_Pa", "temperature_K"]
+    );
+    let xyz = last.array("Points", "").f64s();
+    let t = last.array("PointData", "temperature_K").f64s();
+    let p = last.array("PointData", "recoil_pressure_Pa").f64s();
+    assert_eq!(t.len(), p.len());
+    assert!(!t.is_empty());
+    assert!(xyz.chunks_exact(3).all(|c| c[2] == 0.0), "top face only");
+    let mut liquid = 0;
+    for (t, p) in t.iter().zip(&p) {
+        if *t >= liquidus {
+            liquid += 1;
+            let expected = closed_form(*t);
+            assert!(
+                (p - expected).abs() <= 1e-12 * expected,
+                "T {t} K: recoil {p} Pa, closed form {expected} Pa"
+            );
+        } else {
+            assert_eq!(*p, 0.0, "T {t} K below the liquidus");
+        }
+    }
+    let hottest = t.iter().copied().fold(0.0, f64::max);
+    let p_max = p.iter().copied().fold(0.0, f64::max);
+    println!("{liquid} liquid surface points, hottest {hottest:.0} K, recoil {p_max:.4e} Pa");
+    assert!(
+        liquid > 0 && hottest > t_b,
+        "a boiling surface at the end of the track"
+    );
+    // The summary's peak is over the whole run (and between snapshots): not below this one.
+    let summary_peak = summary["evaporation"]["peak_recoil_pressure_pa"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        p_max <= summary_peak * (1.0 + 1e-12),
+        "{p_max} {summary_peak}"
+    );
+
+    // With evaporation off there is no recoil pressure to write: refused before the run.
+    let off = folder.join("recoil-off.amr");
+    let text = std::fs::read_to_string(&recipe).unwrap();
+    std::fs::write(
+        &off,
+        text.replace("physics = auto", "physics { evaporation = off }"),
+    )
+    .unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_hotm"))
+        .arg("check")
+        .arg(&off)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("asks for recoil_pressure but the plan's physics leaves evaporation out"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&folder).unwrap();
+}

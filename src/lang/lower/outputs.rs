@@ -115,6 +115,7 @@ pub(super) const FIELD_NAMES: &[&str] = &[
     "pressure",
     "young",
     "plastic_strain",
+    "recoil_pressure",
 ];
 
 /// `melt_pool(isotherm?)`.

@@ -79,6 +79,7 @@ const CHECKS: &[Check] = &[
     outputs::snapshots_have_an_interval,
     outputs::surface_height_has_mechanics,
     outputs::mechanical_fields_have_mechanics,
+    outputs::recoil_pressure_has_evaporation,
 ];
 
 /// Check the plan: every problem found, errors and warnings (empty for a plan the kernel can

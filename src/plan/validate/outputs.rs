@@ -1,7 +1,8 @@
 //! Outputs: a melt pool the spacing can resolve, at an isotherm the body is not already above
 //! (an isotherm of 200 K in a body at 293 K reported the whole box as the pool), probes with
 //! CSV-safe names inside the body (one outside wrote a column of NaN), a positive snapshot
-//! interval, and mechanical outputs only with mechanics.
+//! interval, mechanical outputs only with mechanics, and the recoil pressure only with
+//! evaporation.
 
 use super::refusal;
 use crate::diagnostic::{Code, Diagnostic};
@@ -196,6 +197,22 @@ pub(super) fn surface_height_has_mechanics(plan: &Plan, out: &mut Vec<Diagnostic
 
 /// A mechanical field var needs mechanics: refuse rather than write a series without the
 /// asked arrays.
+/// `recoil_pressure` is the evaporation law's: the plan must run evaporation (which
+/// `evaporation_has_its_data` holds to the material's data).
+pub(super) fn recoil_pressure_has_evaporation(plan: &Plan, out: &mut Vec<Diagnostic>) {
+    let Some(fields) = &plan.outputs.fields else {
+        return;
+    };
+    if fields.vars.contains(&FieldVar::RecoilPressure) && !plan.physics.has(Operator::Evaporation) {
+        out.push(refusal(
+            Code::PhysicsConflict,
+            &["outputs.fields.vars", "physics.on"],
+            "fields(vars = ...) asks for recoil_pressure but the plan's physics leaves evaporation out",
+            "use `physics = auto` (it turns evaporation on for this output when the material has its evaporation data) or `physics { evaporation = on }`",
+        ));
+    }
+}
+
 pub(super) fn mechanical_fields_have_mechanics(plan: &Plan, out: &mut Vec<Diagnostic>) {
     let Some(fields) = &plan.outputs.fields else {
         return;
