@@ -152,7 +152,7 @@ pub fn evaporation_reason(plan: &Plan) -> Option<String> {
     }
     Some(match estimate_and_onset(plan) {
         Some((t, onset)) if t >= onset => format!(
-            "the surface peak estimate, {t:.0} K, reaches {}, {onset:.0} K, so the scene can reach boiling (runs peak 1.2-1.4 times the estimate)",
+            "the surface peak estimate, {t:.0} K, reaches {}, {onset:.0} K, so the scene can reach boiling (runs without evaporation peak 1.2-1.4 times the estimate)",
             onset_words(plan)
         ),
         _ if asks_recoil_pressure(plan) => {

@@ -21,4 +21,5 @@ mod golden;
 mod limits;
 mod messages;
 mod plan_files;
+mod process_parameters;
 mod stress_suite;
