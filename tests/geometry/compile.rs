@@ -423,7 +423,7 @@ fn evaporation_auto_rule_turns_on_where_boiling_is_reachable() {
             regime.normalised_enthalpy
         );
         assert!(plan.physics.has(Operator::Evaporation), "case {case}");
-        assert!(estimate < 3186.0 && estimate >= 0.65 * 3186.0, "{estimate}");
+        assert!((0.65 * 3186.0..3186.0).contains(&estimate), "{estimate}");
         assert!(
             regime.normalised_enthalpy < regime.conduction_below,
             "case {case} stays a conduction track"
