@@ -48,14 +48,15 @@ impl Observer for StepCounter {
     }
 }
 
-/// Compile [`RECIPE`] at 120 W, run it and write its outputs into `out`: the run's report and
-/// what the observer counted, or the diagnostics and errors as text.
+/// Compile [`RECIPE`] at 60 W (a peak near 2,900 K, below boiling), run it and write its
+/// outputs into `out`: the run's report and what the observer counted, or the diagnostics and
+/// errors as text.
 pub fn embed(out: &Path) -> Result<(RunReport, StepCounter), String> {
     // Load and check: sources come through a World (here: memory; `FsWorld` reads files and
     // the embedded standard library).
     let overrides = [hotm::Override {
         name: "power".into(),
-        value: "120 W".into(),
+        value: "60 W".into(),
     }];
     let loaded = hotm::load_text(&MemoryWorld::new(), "demo.amr", RECIPE, &overrides);
     // Compile the (only) scene to a plan in SI units; it has passed `hotm::validate`.

@@ -31,7 +31,8 @@ pub struct RunArgs {
     pub limits: ResourceLimits,
     /// Print the run's profile and debug data on stderr after the run: the mechanics per
     /// thermal step with its substep phase timings, the melt pool on the moved and the
-    /// reference body, the coupling and conduction assembly costs.
+    /// reference body, the coupling and conduction assembly costs. Printed only when the run
+    /// finishes: a run stopped by an error prints its error, not a profile.
     #[arg(long)]
     pub profile: bool,
     #[command(flatten)]

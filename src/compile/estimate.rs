@@ -21,15 +21,10 @@
 //! Memory: a fixed 12 MB (the program), 512 B per material point, and per node 512 B plus
 //! 72 B per conduction entry of its row. Entries per row follow the LME support radius
 //! R = h sqrt(ln(1e4) / gamma) (the kernel's tolerance 1e-4, floor R = h): 30 (R / h)^4, which
-//! matches the kernel's rows to 10 % (measured 784 at gamma 1.8, 264 at 3, 91 at 5, 42 at 8,
+//! matches the kernel's rows to 12 % (measured 784 at gamma 1.8, 264 at 3, 91 at 5, 42 at 8,
 //! 27.6 at 10 and above). The 72 B per entry covers the matrix and the larger point supports
-//! that come with it. Estimate (`hotm plan --json`) against peak RSS (`/usr/bin/time -v hotm
-//! run --threads 1`), measured with the former band count: AM-Bench case A 97/78 MB at gamma
-//! 10 and 164/115 MB at gamma 5, Eagar-Tsai 93/79 MB (gamma 10) and 157/137 MB (gamma 5), at
-//! 10 um 173/159 MB, at 28 um with gamma 1.8 and 3 244/161 and 106/76 MB, the meander example
-//! (gamma 1.8) 1.85/1.83 GB: 1.0-1.5x. The former 1.5 kB per point and 0.5 kB per node,
-//! independent of gamma, were 2x over at gamma 10 and 5x under at gamma 1.8 (meander: 364 MB
-//! estimated, 1.83 GB used).
+//! that come with it; the estimate is 1.0-1.5x the measured peak RSS on the recipes measured
+//! (docs/decisions/0025-memory-estimate.md has the measurements).
 
 use crate::plan::planar::segment_rectangle_distance;
 use crate::plan::root_grid::RootGrid;

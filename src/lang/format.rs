@@ -8,8 +8,8 @@
 // Diagnostics are large but rare; boxing every `Err` would add noise to every caller.
 #![allow(clippy::result_large_err)]
 
-use super::diagnostic::{Code, Diagnostic};
-use super::span::{FileId, Span};
+use crate::diagnostic::span::{FileId, Span};
+use crate::diagnostic::{Code, Diagnostic};
 
 /// Format a recipe's text.
 pub fn format(text: &str) -> Result<String, Diagnostic> {

@@ -2,7 +2,7 @@
 //! the span they came from, so `check` can blame the exact text; no `let` names or syntax
 //! remain. `plan::compile` turns a scene of it into a plan.
 
-use super::span::Span;
+use crate::diagnostic::span::Span;
 use crate::plan::{MechanicalFace, Profile, Reference};
 use crate::scan::{Region, Strategy};
 

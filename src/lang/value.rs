@@ -3,10 +3,10 @@
 // Diagnostics are large but rare; boxing every `Err` would add noise to every caller.
 #![allow(clippy::result_large_err)]
 
-use super::diagnostic::{Code, Diagnostic};
 use super::recipe::{MoveValue, ScanValue};
-use super::span::Span;
 use super::units::{Dim, Quantity};
+use crate::diagnostic::span::Span;
+use crate::diagnostic::{Code, Diagnostic};
 use crate::scan::Region;
 
 /// An evaluated value with the span of the text that produced it, and (for names) the span
@@ -169,7 +169,7 @@ pub fn quantity_of(
             let Some(info) = lookup(&factor.name) else {
                 let names = all_unit_names();
                 let suggestion =
-                    super::diagnostic::did_you_mean(&factor.name, names.iter().map(String::as_str));
+                    crate::diagnostic::did_you_mean(&factor.name, names.iter().map(String::as_str));
                 let variants: Vec<String> = case_variants(&factor.name)
                     .into_iter()
                     .map(|(name, meaning)| format!("`{name}` ({meaning})"))

@@ -3,8 +3,7 @@
 //! has. The compiler's size estimate counts on this lattice and `plan::validate` refuses the
 //! grids the kernel refuses (too many levels, too many finest cells along an axis, cells far
 //! wider than thick), so both live here, beside the plan, on which the kernel may depend and
-//! the compiler too. The numbers repeat the kernel's constants, which `tests/plan_limits.rs`
-//! checks against the kernel.
+//! the compiler too. The numbers repeat the kernel's constants; a unit test below checks that they agree.
 
 /// Most levels below the root cells (`kernel::points::octree::MAX_LEVEL`).
 pub const MAX_LEVEL: u32 = 15;
@@ -78,6 +77,16 @@ impl RootGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_limits_are_the_kernels() {
+        use crate::kernel::points::octree;
+        assert_eq!(MAX_LEVEL, u32::from(octree::MAX_LEVEL));
+        assert_eq!(
+            MAX_FINE_UNITS_PER_AXIS,
+            octree::MAX_FINE_UNITS_PER_AXIS as f64
+        );
+    }
 
     #[test]
     fn the_grid_follows_the_thinnest_side() {

@@ -13,7 +13,7 @@ fn the_embedding_example_runs_a_recipe_and_writes_its_outputs() {
     let _ = std::fs::remove_dir_all(&out);
     let (report, counter) = embed::embed(&out).unwrap();
 
-    // A melt pool of a 120 W, 100 um spot at 1 m/s: tens to hundreds of um each way.
+    // A melt pool of a 60 W, 100 um spot at 1 m/s: tens to hundreds of um each way.
     let pool = report.simulation.melt_pool.as_ref().expect("a melt pool");
     for (name, value) in [
         ("length", pool.length_m),

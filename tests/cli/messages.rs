@@ -1,4 +1,4 @@
-//! Messages that misled (issue 12, item 5), beside their golden cases: a byte-order mark is
+//! Messages that once misled users, beside their golden cases: a byte-order mark is
 //! accepted, the usual spellings of compound units mean the same unit, an event file with
 //! commas is read like one with spaces, and a source line of a megabyte is not echoed whole.
 

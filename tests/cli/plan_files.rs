@@ -1,5 +1,5 @@
 //! A plan file is input like a recipe: `hotm run PLAN.json` refuses, before any kernel work,
-//! a plan with a field the kernel relies on out of range (issue 12, item 1). Each case takes
+//! a plan with a field the kernel relies on out of range. Each case takes
 //! the compiled plan of the Eagar-Tsai recipe, breaks one field as a hand-edited file would,
 //! and expects a refusal that names the field, never a panic (exit 101) or a run (exit 0).
 
@@ -214,4 +214,23 @@ fn plan_files_are_held_to_the_step_limit_on_recomputed_estimates() {
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("more than the limit of 500000"), "{stderr}");
     std::fs::remove_file(&path).unwrap();
+}
+
+/// A plan written as JSON (`hotm plan --json`) reads back as the same plan, every float to
+/// the bit, so `hotm run PLAN.json` runs what `hotm run RECIPE` runs. (Without serde_json's
+/// `float_roundtrip` feature its parser can land one ulp off: 1.3374343987459979e-5 read
+/// back as 1.337434398745998e-5.)
+#[test]
+fn a_plan_file_reads_back_bit_for_bit() {
+    for recipe in [
+        "recipes/verify/eagar-tsai.amr",
+        "recipes/amb2018-02/case-a.amr",
+        "recipes/examples/island.amr",
+    ] {
+        let compiled = hotm::compile_file(&hotm::FsWorld, recipe, &[], None).expect("reads");
+        let plan = compiled.plan.expect("compiles");
+        let text = serde_json::to_string_pretty(&plan).expect("a plan is JSON");
+        let back: hotm::Plan = serde_json::from_str(&text).expect("reads back");
+        assert!(back == plan, "{recipe}: the plan read back differs");
+    }
 }

@@ -1,4 +1,4 @@
-//! The stress suite (issue 6, "stability on stiff and extreme cases"): every recipe under
+//! The stress suite (stability on stiff and extreme cases): every recipe under
 //! `recipes/stress/` is run as `hotm run --json` runs it (the binary, one thread each) and
 //! must meet the contract: either it finishes with an energy balance error <= 1e-4, no NaN
 //! or missing number in the summary and results that agree with a reference (the same case
@@ -539,7 +539,7 @@ fn vtu_f64_array(path: &std::path::Path, name: &str) -> Vec<f64> {
 /// exact after a 2 us step (measured with the kernel directly), but by the first thermal step
 /// (8.8 us) the nodes have tangled, the points' volumes add up to 1.2-1.3 times the box's and
 /// the pressure has relaxed to about 0 (between -C/gamma and a few 1e7 Pa), silently.
-/// FIXME(issue 5): when re-solved points keep a consistent volume, turn the end check into
+/// FIXME: when re-solved points keep a consistent volume, turn the end check into
 /// the contract (`|p / p_tait - 1| < 0.01` at every point).
 #[test]
 fn tait_compression_holds_its_pressure_or_stops_with_a_diagnostic() {

@@ -1,8 +1,8 @@
 //! The compiler's size estimate (`plan.estimate`, an analytic model of the octree made before
 //! anything is built) against the kernel's count of the octree it would really build
 //! (`kernel::build::estimate_counts`), on every recipe in `recipes/`: within 5 % either way
-//! (measured 2026-12-14: 0.97-1.00 of the nodes and of the material points; the estimate
-//! counts the tree before the kernel's 2:1 balance, which adds up to 3 %).
+//! (the estimate counts the tree before the kernel's 2:1 balance, which adds up to 3 %;
+//! docs/decisions/0025-memory-estimate.md has the measured ratios).
 
 use hotm::FsWorld;
 

@@ -1,5 +1,5 @@
 //! Absurd magnitudes are refused where they are written, within seconds, and the size
-//! estimates never loop or overflow (issue 12, item 2): `coarsest = 1e308 m` and
+//! estimates never loop or overflow: `coarsest = 1e308 m` and
 //! `finest = 1e-313 m` hung `hotm check` (the root-grid count walked down from i32::MAX);
 //! `until = 1e300 s`, a dwell of 1e300 s and an event-file coordinate of 1e30 hung `hotm run`.
 //! A run that would take more steps or disk than its limit is refused up front with the

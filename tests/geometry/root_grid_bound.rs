@@ -2,7 +2,8 @@
 //! (`kernel::points::octree::RootGrid::new`): on random boxes and spacings no finest leaf edge
 //! exceeds `finest` (to round-off) and one root cell fewer on any axis would (so the bound
 //! costs no cell more than needed); on the Eagar-Tsai and AM-Bench recipes at spacings that
-//! straddle the former rule's jumps (20.0 / 20.03 um: 16.7 / 25 um cells in z) the finest leaf
+//! straddle a jump of the root-cell count (20.0 / 20.03 um, where a rule that rounded to the
+//! nearest count gave 16.7 / 25 um cells in z) the finest leaf
 //! stays at or below `finest`, and the compiler's size estimate (`plan.estimate`, which repeats
 //! the rule in `compile::estimate`) still matches the kernel's octree count within 5 %.
 

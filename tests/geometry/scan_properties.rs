@@ -1,5 +1,5 @@
-//! Property tests of the hatching strategies and the expansion into timed segments
-//! (issue 4's judged list): vectors inside the region, one hatch spacing between neighbouring
+//! Property tests of the hatching strategies and the expansion into timed segments:
+//! vectors inside the region, one hatch spacing between neighbouring
 //! hatches, laser-on length = area / hatch, meander directions alternating, island hatch
 //! angles alternating between neighbours, rotation per layer, time continuous and increasing.
 

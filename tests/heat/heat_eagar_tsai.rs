@@ -6,22 +6,7 @@
 //! the peak temperatures of the interpolated field on the section at 75 % of the track.
 //! `HOTM_LONG=1` prints the convergence table; `HOTM_CASE=...` runs chosen cases.
 //!
-//! Measured 2026-12-14 (Q1 fixture, default options: Crank-Nicolson, assembled CSR, rayon on
-//! 2 cores shared with other jobs, load average 5-8, so wall times are pessimistic by up to
-//! 2x; run() wall time, discretization included), spacing and step refined together:
-//!
-//! | h [um] | travel/step [r] | nodes | steps | err L % | err W % | err D % | max % | order | wall [s] |
-//! |---|---|---|---|---|---|---|---|---|---|
-//! | 40 | 1.000 | 4212 | 18 | +5.18 | +0.31 | -4.53 | 5.18 | - | 0.17 |
-//! | 28 | 0.700 | 7920 | 26 | -1.30 | -0.46 | -1.90 | 1.90 | 2.81 | 0.22 |
-//! | 20 | 0.500 | 15288 | 36 | -0.21 | +1.12 | +0.63 | 1.12 | 1.56 | 0.55 |
-//! | 14 | 0.350 | 32640 | 51 | -0.08 | +0.67 | -0.59 | 0.67 | 1.44 | 2.13 |
-//! | 10 | 0.250 | 71060 | 71 | -0.06 | +0.09 | -0.23 | 0.23 | 3.20 | 6.40 |
-//! | 7 | 0.175 | 157200 | 101 | -0.14 | +0.10 | +0.08 | 0.14 | 1.40 | 31.03 |
-//!
-//! Backward Euler (theta = 1) at the same spacing needs far smaller steps: h = 20 um gives
-//! D -12.8 / -7.7 / -4.0 % at 0.5 / 0.25 / 0.1 r per step, h = 10 um at 0.25 r D -6.7 %.
-//! Every run's energy balance error was below 1e-10.
+//! The measured convergence table is in `docs/verification.md` (Q1 fixture section).
 
 use crate::common;
 use hotm::kernel::heat::conduction::ConductionMode;

@@ -267,7 +267,7 @@ fn check_convergence(lme: LmeParams, bounds: Bounds) {
     );
 }
 
-/// Gamma 1.8, tol 1e-4, 2 Gauss points per edge (the defaults until 2026-12-14), measured:
+/// Gamma 1.8, tol 1e-4, 2 Gauss points per edge (wide supports, about 45 nodes a point), measured:
 /// uniform 8^3 -> 16^3 cells: e_L2 1.13e-2 -> 2.75e-3 (order 2.0), e_H1 2.7e-2 -> 1.07e-2,
 /// patch-test e_H1 2.3e-4 -> 1.7e-4 (the quadrature error of smooth LME functions).
 /// Graded octree (roots L/4, two levels finer in the band): e_L2 1.8e-2, e_H1 5.2e-2, patch-test

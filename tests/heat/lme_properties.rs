@@ -12,7 +12,7 @@ use hotm::kernel::parallel::Parallelism;
 use hotm::kernel::points::Geometry;
 use proptest::prelude::*;
 
-/// Wide LME supports (gamma 1.8, about 45 nodes a point: the kernel default until 2026-12-14).
+/// Wide LME supports (gamma 1.8, about 45 nodes a point).
 /// The variationally consistent gradient correction needs supports wider than the default
 /// gamma 10's leaf-only ones (there its node system is singular: CG does not converge).
 const WIDE_SUPPORTS: LmeParams = LmeParams {

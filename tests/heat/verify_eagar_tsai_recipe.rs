@@ -1,8 +1,8 @@
 //! `recipes/verify/eagar-tsai.amr` run exactly as `hotm run` does (recipe -> plan -> octree/LME
 //! discretization -> heat kernel) against this project's quasi-steady Eagar-Tsai integrator
 //! (`hotm::study::eagar_tsai`, checked in `tests/heat/eagar_tsai_reference.rs` against the FE peers'
-//! reference L = 186.918, W = 129.543, D = 28.980 um from shared/peers/fem/et_ref.py). Issue 3
-//! asks for every melt-pool dimension within 3 % at the recipe's default resolution, for the
+//! reference L = 186.918, W = 129.543, D = 28.980 um from shared/peers/fem/et_ref.py). The
+//! contract: every melt-pool dimension within 3 % at the recipe's default resolution, for the
 //! default inputs and for other inputs set with `--set`.
 
 use hotm::kernel::build::{build, BuildOptions};

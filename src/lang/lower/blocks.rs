@@ -2,9 +2,9 @@
 //! duplicates, missing `=`, missing keys, and typed reads of one key.
 
 use super::Lowerer;
-use crate::lang::diagnostic::{did_you_mean, did_you_mean_help, Code, Diagnostic};
+use crate::diagnostic::span::{FileId, Span};
+use crate::diagnostic::{did_you_mean, did_you_mean_help, Code, Diagnostic};
 use crate::lang::recipe::Spanned;
-use crate::lang::span::{FileId, Span};
 use crate::lang::syntax::{Block, Entry, Expr, ExprKind, Ident};
 use crate::lang::units::Dim;
 use std::collections::HashMap;

@@ -1,9 +1,9 @@
 //! `boundary FACE { ... }` blocks: thermal conditions and the mechanical condition of a face.
 
 use super::Lowerer;
-use crate::lang::diagnostic::{did_you_mean_help, Code, Diagnostic};
+use crate::diagnostic::span::FileId;
+use crate::diagnostic::{did_you_mean_help, Code, Diagnostic};
 use crate::lang::recipe::{BoundaryValue, Spanned};
-use crate::lang::span::FileId;
 use crate::lang::syntax::{Block, Entry, Expr, ExprKind, Ident};
 use crate::lang::units::Dim;
 use crate::plan::MechanicalFace;

@@ -4,7 +4,7 @@
 
 use super::builtins::{builtin, builtins, Builtin, Element, Expects, Makes};
 use super::load_text;
-use crate::lang::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::{Code, Diagnostic};
 use crate::lang::units::Dim;
 use crate::lang::world::MemoryWorld;
 use std::path::Path;

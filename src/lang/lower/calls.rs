@@ -4,8 +4,8 @@
 
 use super::builtins::{builtin, value_function_names, Builtin, Lowering};
 use super::Lowerer;
-use crate::lang::diagnostic::{did_you_mean_help, Code, Diagnostic};
-use crate::lang::span::{FileId, Span};
+use crate::diagnostic::span::{FileId, Span};
+use crate::diagnostic::{did_you_mean_help, Code, Diagnostic};
 use crate::lang::syntax::{Arg, Ident};
 use crate::lang::value::SpannedValue;
 use std::collections::HashMap;

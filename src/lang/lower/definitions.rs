@@ -2,9 +2,9 @@
 //! loaded files, apply `--set` overrides, then lower lets, materials, scans and scenes.
 
 use super::{FileDir, LetSlot, Lowerer, MaterialDef, ScanDef, SlotState};
-use crate::lang::diagnostic::{did_you_mean, Code, Diagnostic};
+use crate::diagnostic::span::{FileId, Origin, Span};
+use crate::diagnostic::{did_you_mean, Code, Diagnostic};
 use crate::lang::recipe::{LetValue, Recipe, Spanned};
-use crate::lang::span::{FileId, Origin, Span};
 use crate::lang::syntax;
 use crate::lang::syntax::{Ident, Item};
 use crate::lang::units::format_si;

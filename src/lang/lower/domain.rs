@@ -1,9 +1,9 @@
 //! The scene's `domain` (box, material, initial temperature, symmetry) and `resolution`.
 
 use super::Lowerer;
-use crate::lang::diagnostic::{did_you_mean_help, Code, Diagnostic};
+use crate::diagnostic::span::{FileId, Span};
+use crate::diagnostic::{did_you_mean_help, Code, Diagnostic};
 use crate::lang::recipe::{DomainValue, Material, ResolutionValue};
-use crate::lang::span::{FileId, Span};
 use crate::lang::syntax::{Block, Ident};
 use crate::lang::units::Dim;
 use crate::lang::value::{SpannedValue, Value};

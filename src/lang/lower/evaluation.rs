@@ -3,8 +3,8 @@
 
 use super::builtins::{names_making, Makes};
 use super::{FileDir, Lowerer, SlotState, MAX_DEPTH};
-use crate::lang::diagnostic::{did_you_mean_help, Code, Diagnostic};
-use crate::lang::span::{FileId, Span};
+use crate::diagnostic::span::{FileId, Span};
+use crate::diagnostic::{did_you_mean_help, Code, Diagnostic};
 use crate::lang::syntax::{Entry, Expr, ExprKind, Ident};
 use crate::lang::units::{Dim, Quantity};
 use crate::lang::value::{binary, quantity_of, SpannedValue, Value};

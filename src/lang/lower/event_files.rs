@@ -3,9 +3,9 @@
 
 use super::calls::Call;
 use super::{FileDir, Lowerer};
-use crate::lang::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::span::{FileId, Span};
+use crate::diagnostic::{Code, Diagnostic};
 use crate::lang::recipe::ScanValue;
-use crate::lang::span::{FileId, Span};
 use crate::lang::value::Value;
 use crate::lang::world::join_stdlib;
 use crate::scan::LengthUnit;

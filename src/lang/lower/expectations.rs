@@ -2,9 +2,9 @@
 //! string, point, list, scan, region, count), each reporting what it found instead.
 
 use super::Lowerer;
-use crate::lang::diagnostic::{did_you_mean_help, Code, Diagnostic};
+use crate::diagnostic::span::FileId;
+use crate::diagnostic::{did_you_mean_help, Code, Diagnostic};
 use crate::lang::recipe::{ScanValue, Spanned};
-use crate::lang::span::FileId;
 use crate::lang::units::Dim;
 use crate::lang::value::{SpannedValue, Value};
 use crate::scan::Region;

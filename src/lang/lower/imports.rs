@@ -2,8 +2,8 @@
 //! then the standard library, and report missing files and import cycles.
 
 use super::{FileDir, FileInfo, ImportKey, Lowerer};
-use crate::lang::diagnostic::{did_you_mean, Code, Diagnostic};
-use crate::lang::span::{FileId, Origin, Span};
+use crate::diagnostic::span::{FileId, Origin, Span};
+use crate::diagnostic::{did_you_mean, Code, Diagnostic};
 use crate::lang::syntax;
 use crate::lang::syntax::Item;
 use crate::lang::world::{join_stdlib, normalize};

@@ -1,9 +1,9 @@
 //! The scene's `laser` block: power, spot size (`radius` or `d4sigma`), absorptivity, profile.
 
 use super::Lowerer;
-use crate::lang::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::span::FileId;
+use crate::diagnostic::{Code, Diagnostic};
 use crate::lang::recipe::{LaserValue, Spanned};
-use crate::lang::span::FileId;
 use crate::lang::syntax::{Block, Ident};
 use crate::lang::units::Dim;
 use crate::plan::Profile;

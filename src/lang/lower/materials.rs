@@ -2,9 +2,9 @@
 //! constant or tabulated properties.
 
 use super::Lowerer;
-use crate::lang::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::span::FileId;
+use crate::diagnostic::{Code, Diagnostic};
 use crate::lang::recipe::{Material, PhaseValue, Property, Spanned};
-use crate::lang::span::FileId;
 use crate::lang::syntax::{Block, Entry, Ident};
 use crate::lang::units::Dim;
 use crate::lang::value::Value;

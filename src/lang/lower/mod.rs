@@ -14,9 +14,9 @@
 //! in `builtins`; `calls` matches a call's arguments to it and `arguments` reads them; their
 //! lowering functions are in `paths`, `hatches`, `shapes`, `event_files` and `outputs`.
 
-use crate::lang::diagnostic::Diagnostic;
+use crate::diagnostic::span::{FileId, Origin, Sources, Span};
+use crate::diagnostic::Diagnostic;
 use crate::lang::recipe::Recipe;
-use crate::lang::span::{FileId, Origin, Sources, Span};
 use crate::lang::syntax::{self, Block, Expr, Ident};
 use crate::lang::value::SpannedValue;
 use crate::lang::world::{normalize, World};

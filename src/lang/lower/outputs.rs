@@ -4,9 +4,9 @@
 use super::builtins::{builtin, output_names, Lowering};
 use super::calls::Call;
 use super::Lowerer;
-use crate::lang::diagnostic::{did_you_mean_help, Code, Diagnostic};
+use crate::diagnostic::span::{FileId, Span};
+use crate::diagnostic::{did_you_mean_help, Code, Diagnostic};
 use crate::lang::recipe::{OutputValue, Spanned};
-use crate::lang::span::{FileId, Span};
 use crate::lang::syntax::{Block, Entry, Expr, ExprKind, Ident};
 use std::collections::HashMap;
 

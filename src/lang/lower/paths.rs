@@ -3,9 +3,9 @@
 
 use super::calls::Call;
 use super::Lowerer;
-use crate::lang::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::span::Span;
+use crate::diagnostic::{Code, Diagnostic};
 use crate::lang::recipe::{MoveValue, ScanValue};
-use crate::lang::span::Span;
 use crate::lang::value::Value;
 
 /// `track(from, to, speed, power?)`: one laser-on line.

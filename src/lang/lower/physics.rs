@@ -1,9 +1,9 @@
 //! The scene's `physics` choice: `auto` or a block of on/off/auto switches per operator.
 
 use super::Lowerer;
-use crate::lang::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::span::{FileId, Span};
+use crate::diagnostic::{Code, Diagnostic};
 use crate::lang::recipe::PhysicsChoice;
-use crate::lang::span::{FileId, Span};
 use crate::lang::syntax::Entry;
 use crate::plan::physics::Switch;
 

@@ -2,9 +2,9 @@
 //! and the time `step` settings.
 
 use super::Lowerer;
-use crate::lang::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::span::FileId;
+use crate::diagnostic::{Code, Diagnostic};
 use crate::lang::recipe::{Material, Scene, Spanned, StepValue, UntilValue};
-use crate::lang::span::FileId;
 use crate::lang::syntax::{Block, Entry, Expr, Ident};
 use crate::lang::units::Dim;
 use crate::plan::Reference;

@@ -2,7 +2,7 @@
 
 use super::calls::Call;
 use super::Lowerer;
-use crate::lang::diagnostic::{Code, Diagnostic};
+use crate::diagnostic::{Code, Diagnostic};
 use crate::lang::value::Value;
 use crate::scan::Region;
 

@@ -4,7 +4,7 @@
 //! every field the kernel relies on is checked), or built in code (the kernel runs them at its
 //! entry).
 //!
-//! One function per concern, each listed once in [`CHECKS`]; adding a check is one function
+//! One function per concern, each listed once in `CHECKS`; adding a check is one function
 //! and one entry. The concerns live by the part of the plan they read: `format` (the plan
 //! version), `domain` (the box, its temperature, symmetry, resolution and the kernel's root
 //! grid), `materials` (indices, phase temperatures, property tables, what mechanics needs),
