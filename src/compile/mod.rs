@@ -17,6 +17,7 @@
 //! - hatching: angle 0, no rotation, jump speed = hatch speed, no dwells, one layer at z = 0.
 
 mod estimate;
+pub mod evaporation;
 mod field_spans;
 pub mod limits;
 mod material;
@@ -304,6 +305,7 @@ fn compile_scene(
                         "pressure" => Some(FieldVar::Pressure),
                         "young" => Some(FieldVar::Young),
                         "plastic_strain" => Some(FieldVar::PlasticStrain),
+                        "recoil_pressure" => Some(FieldVar::RecoilPressure),
                         _ => None,
                     })
                     .collect::<Vec<_>>();
@@ -362,7 +364,7 @@ fn compile_scene(
             .map_or(DEFAULT_MAX_TEMPERATURE_CHANGE_K, |v| v.value),
     };
     let estimate = estimate(&domain, &resolution, &scan.segments);
-    let plan = Plan {
+    let mut plan = Plan {
         version: PLAN_VERSION,
         scene: scene.name.value.clone(),
         domain,
@@ -377,6 +379,13 @@ fn compile_scene(
         reference: scene.reference.clone(),
         estimate,
     };
+    evaporation::decide(
+        scene.physics.evaporation,
+        &mut plan,
+        source_material,
+        scene.domain.material_span,
+        out,
+    );
     // The checks every plan passes, compiled or read from JSON, before the kernel sees it,
     // placed at the recipe values behind the plan fields they name. A missing mechanical
     // property was reported above, at the material, by the recipe's stricter rule.

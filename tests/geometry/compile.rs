@@ -117,10 +117,13 @@ fn physics_auto_rule() {
         vec![
             Operator::Convection,
             Operator::Radiation,
-            Operator::Mechanics
+            Operator::Mechanics,
+            Operator::Evaporation
         ]
     );
     assert!(plan.physics.left_out.iter().all(|l| !l.reason.is_empty()));
+    let evaporation = &plan.physics.left_out[3].reason;
+    assert!(evaporation.contains("no boiling point"), "{evaporation}");
 
     // Zero latent heat, no melt output: neither latent heat nor phase tracking.
     let plan = plan_of(&recipe(TRACK, "0 J/kg"), &[]);
@@ -387,4 +390,78 @@ fn hatching_compiles_end_to_end() {
         (plan.scan.laser_on_length_m - expected).abs() < 1e-9,
         "lines span the width"
     );
+}
+
+/// `physics = auto` runs evaporation when the scene can reach boiling: the surface peak
+/// estimate at or above 0.65 T_b (`compile::evaporation::EVAPORATION_ONSET_FRACTION`, from
+/// measured runs that peak 1.2-1.4 times the estimate). AM-Bench cases A, B and C, conduction
+/// tracks by King et al. 2014 whose conduction-only runs peak at 3685, 3471 and 3048 K
+/// (IN625 boils at 3186 K), run it; the Eagar-Tsai recipe (no boiling point) and a cold
+/// scene (case A at 40 W) do not. The regime is reported apart from the rule.
+#[test]
+fn evaporation_auto_rule_turns_on_where_boiling_is_reachable() {
+    let compiled = |path: &str, overrides: &[Override]| {
+        hotm::compile_file(&hotm::FsWorld, path, overrides, None)
+            .unwrap()
+            .plan
+            .unwrap()
+    };
+    let reason_of = |plan: &Plan| hotm::compile::evaporation::evaporation_reason(plan);
+    let left_of = |plan: &Plan| {
+        plan.physics
+            .left_out
+            .iter()
+            .find(|l| l.operator == Operator::Evaporation)
+            .map(|l| l.reason.clone())
+    };
+    for case in ["a", "b", "c"] {
+        let plan = compiled(&format!("recipes/amb2018-02/case-{case}.amr"), &[]);
+        let regime = hotm::plan::regime::track_regime(&plan).unwrap();
+        let estimate = hotm::plan::regime::surface_peak_estimate_k(&plan).unwrap();
+        eprintln!(
+            "case {case}: estimate {estimate:.0} K, N {:.2}",
+            regime.normalised_enthalpy
+        );
+        assert!(plan.physics.has(Operator::Evaporation), "case {case}");
+        assert!((0.65 * 3186.0..3186.0).contains(&estimate), "{estimate}");
+        assert!(
+            regime.normalised_enthalpy < regime.conduction_below,
+            "case {case} stays a conduction track"
+        );
+        let reason = reason_of(&plan).unwrap();
+        assert!(
+            reason.contains("can reach boiling") && reason.contains("2071 K"),
+            "{reason}"
+        );
+        assert!(left_of(&plan).is_none());
+    }
+    let et = compiled("recipes/verify/eagar-tsai.amr", &[]);
+    assert!(!et.physics.has(Operator::Evaporation));
+    assert!(left_of(&et).unwrap().contains("no boiling point"));
+    let cold = compiled(
+        "recipes/amb2018-02/case-a.amr",
+        &[Override::parse("power=40 W").unwrap()],
+    );
+    let estimate = hotm::plan::regime::surface_peak_estimate_k(&cold).unwrap();
+    assert!(estimate < 0.65 * 3186.0, "{estimate}");
+    assert!(!cold.physics.has(Operator::Evaporation) && reason_of(&cold).is_none());
+    let left = left_of(&cold).unwrap();
+    assert!(left.contains("stays clear of boiling"), "{left}");
+
+    let with_boiling = |speed: &str, extra: &str| {
+        let text = recipe(TRACK, "2.5e5 J/kg")
+            .replace(
+                "latent_heat = 2.5e5 J/kg",
+                &format!("latent_heat = 2.5e5 J/kg  boiling = 3000 K  latent_heat_vaporization = 6.3e6 J/kg  molar_mass = 58 g/mol{extra}"),
+            )
+            .replace("let speed = 0.5 m/s", &format!("let speed = {speed}"));
+        plan_of(&text, &[])
+    };
+    // A recipe's recondensed fraction reaches the plan (default 0.18 otherwise).
+    assert_eq!(
+        with_boiling("0.5 m/s", "").materials[0].recondensation,
+        0.18
+    );
+    let plan = with_boiling("0.5 m/s", "  recondensation = 0.3");
+    assert_eq!(plan.materials[0].recondensation, 0.3);
 }

@@ -1,4 +1,5 @@
-//! Materials: the index the domain uses, ordered phase temperatures and latent heats, and
+//! Materials: the index the domain uses, ordered phase temperatures and latent heats, the
+//! evaporation data where given, and
 //! property tables the kernel can evaluate (`plan::Table::at` indexes them: a table must
 //! have as many values as temperatures, at least one, finite, at strictly increasing absolute
 //! temperatures, with values of the property's sign).
@@ -88,6 +89,36 @@ pub(super) fn phase_temperatures_are_ordered(plan: &Plan, out: &mut Vec<Diagnost
                     "give latent heats in J/kg, 0 for none",
                 ));
             }
+        }
+    }
+}
+
+/// The evaporation data of every material, where given: a molar mass positive and finite
+/// (kg/mol), a recondensed fraction in [0, 1) (`kernel::flux::evaporation` divides by nothing
+/// but takes `1 - fraction` of the Hertz-Knudsen-Langmuir flux).
+pub(super) fn evaporation_data_are_physical(plan: &Plan, out: &mut Vec<Diagnostic>) {
+    for (index, m) in plan.materials.iter().enumerate() {
+        if let Some(mm) = m
+            .molar_mass_kg_per_mol
+            .filter(|v| !(*v > 0.0 && v.is_finite()))
+        {
+            out.push(refusal(
+                Code::NonPositive,
+                &[&format!("materials[{index}].molar_mass_kg_per_mol")],
+                format!("material `{}` has a molar mass of {mm} kg/mol", m.id),
+                "give the vapour's molar mass in kg/mol, e.g. 0.0594 for IN625",
+            ));
+        }
+        if !(m.recondensation >= 0.0 && m.recondensation < 1.0) {
+            out.push(refusal(
+                Code::OutOfRange,
+                &[&format!("materials[{index}].recondensation")],
+                format!(
+                    "material `{}` has a recondensed fraction of {}, outside [0, 1)",
+                    m.id, m.recondensation
+                ),
+                "0.18 is the sonic-outflow value (Anisimov 1968)",
+            ));
         }
     }
 }

@@ -7,8 +7,8 @@
 //! One function per concern, each listed once in `CHECKS`; adding a check is one function
 //! and one entry. The concerns live by the part of the plan they read: `format` (the plan
 //! version), `domain` (the box, its temperature, symmetry, resolution and the kernel's root
-//! grid), `materials` (indices, phase temperatures, property tables, what mechanics needs),
-//! `physics` (the operator list), `time` (end time and step controls), `scan` (the laser and the
+//! grid), `materials` (indices, phase temperatures, property tables, evaporation data),
+//! `physics` (the operator list, what mechanics and evaporation need of the material), `time` (end time and step controls), `scan` (the laser and the
 //! segments), `boundaries` (the face conditions) and `outputs` (melt pool, isotherms, probes,
 //! snapshots, mechanical outputs). Magnitudes are bounded by `plan::bounds`.
 //!
@@ -51,6 +51,7 @@ const CHECKS: &[Check] = &[
     materials::domain_material_exists,
     materials::phase_temperatures_are_ordered,
     materials::property_tables_are_usable,
+    materials::evaporation_data_are_physical,
     domain::initial_temperature_is_absolute,
     time::end_time_is_positive,
     scan::laser_radius_is_positive,
@@ -71,12 +72,14 @@ const CHECKS: &[Check] = &[
     physics::conduction_is_on,
     physics::operators_are_listed_once,
     physics::mechanics_has_its_properties,
+    physics::evaporation_has_its_data,
     outputs::probe_names_are_columns,
     outputs::probes_lie_in_the_body,
     outputs::isotherms_lie_in_the_material_range,
     outputs::snapshots_have_an_interval,
     outputs::surface_height_has_mechanics,
     outputs::mechanical_fields_have_mechanics,
+    outputs::recoil_pressure_has_evaporation,
 ];
 
 /// Check the plan: every problem found, errors and warnings (empty for a plan the kernel can

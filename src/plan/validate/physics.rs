@@ -2,7 +2,8 @@
 //! something the run would not do: `physics.on = []` ran with no heating and no warning), each
 //! operator named once (on, or left out with a reason, never both), and what mechanics needs
 //! of the material (`kernel::mechanics::phase_model`: the solid's Young's modulus, Poisson's
-//! ratio and expansion, the liquid's Tait constants). Unknown operator names never get here:
+//! ratio and expansion, the liquid's Tait constants) and what evaporation needs (the boiling
+//! point, latent heat of vaporisation and molar mass). Unknown operator names never get here:
 //! reading the plan refuses them.
 
 use super::refusal;
@@ -79,6 +80,44 @@ pub(super) fn mechanics_has_its_properties(plan: &Plan, out: &mut Vec<Diagnostic
                 missing.join(", ")
             ),
             "add the mechanical properties, or leave mechanics out of `physics.on`",
+        ));
+    }
+}
+
+pub(super) fn evaporation_has_its_data(plan: &Plan, out: &mut Vec<Diagnostic>) {
+    if !plan.physics.has(Operator::Evaporation) {
+        return;
+    }
+    let Some(m) = plan.materials.get(plan.domain.material) else {
+        return; // refused by `domain_material_exists`
+    };
+    let missing: Vec<&str> = [
+        ("boiling_k", m.boiling_k.is_none()),
+        (
+            "latent_heat_vaporization_j_per_kg",
+            m.latent_heat_vaporization_j_per_kg.is_none(),
+        ),
+        ("molar_mass_kg_per_mol", m.molar_mass_kg_per_mol.is_none()),
+    ]
+    .into_iter()
+    .filter_map(|(name, absent)| absent.then_some(name))
+    .collect();
+    if !missing.is_empty() {
+        let index = plan.domain.material;
+        let fields: Vec<String> = missing
+            .iter()
+            .map(|name| format!("materials[{index}].{name}"))
+            .collect();
+        let fields: Vec<&str> = fields.iter().map(String::as_str).collect();
+        out.push(refusal(
+            Code::MissingProperty,
+            &fields,
+            format!(
+                "evaporation is on but material `{}` lacks {}",
+                m.id,
+                missing.join(", ")
+            ),
+            "give the material its boiling point, latent heat of vaporisation and molar mass, or leave evaporation out (`physics { evaporation = off }`)",
         ));
     }
 }

@@ -44,6 +44,8 @@ fn good_plan() -> Plan {
             boiling_k: None,
             latent_heat_fusion_j_per_kg: 0.0,
             latent_heat_vaporization_j_per_kg: None,
+            molar_mass_kg_per_mol: None,
+            recondensation: crate::plan::DEFAULT_RECONDENSATION,
             solid: phase.clone(),
             liquid: phase,
             gas: None,

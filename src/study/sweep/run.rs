@@ -13,6 +13,7 @@ use crate::kernel::build::{estimate_counts, BuildOptions};
 use crate::kernel::run::{DiscretizationChoice, NoObserver, RunOptions};
 use crate::measure::simulate;
 use crate::output::summary::Summary;
+use crate::plan::regime::track_regime;
 use crate::study::kernel_code;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -205,16 +206,11 @@ pub fn run_case(case: &CompiledCase, axes: &[Axis], settings: &RunSettings) -> C
         result.length_m = Some(m.length_m);
         result.width_m = Some(m.width_m);
         result.depth_m = Some(m.depth_m);
-        let boiling = plan
-            .materials
-            .get(plan.domain.material)
-            .and_then(|m| m.boiling_k);
         result.flags = Some(classify(
             m.depth_m,
             m.width_m,
-            summary.peak_temperature_k,
             settings.layer_thickness_m,
-            boiling,
+            track_regime(plan).as_ref(),
         ));
     }
     result
