@@ -29,7 +29,7 @@
 //!   output { melt_pool(isotherm = in625.solidus) }
 //! }
 //! "#;
-//! let loaded = hotm::load_text(&hotm::FsWorld, "demo.amr", recipe, &[]);
+//! let loaded = hotm::load_text(&hotm::FsWorld::default(), "demo.amr", recipe, &[]);
 //! let (plan, diagnostics) = hotm::compile(&loaded, None);
 //! let Some(plan) = plan else {
 //!     panic!("{}", hotm::render(&diagnostics, &loaded.sources, false));
@@ -92,7 +92,7 @@ use std::path::Path;
 /// be read.
 ///
 /// ```no_run
-/// let loaded = hotm::load(&hotm::FsWorld, "recipes/amb2018-02/case-a.amr", &[]).unwrap();
+/// let loaded = hotm::load(&hotm::FsWorld::default(), "recipes/amb2018-02/case-a.amr", &[]).unwrap();
 /// println!("{}", hotm::render(&loaded.diagnostics, &loaded.sources, false));
 /// ```
 pub fn load(

@@ -20,10 +20,15 @@ fn scan_export_round_trips_through_the_ornl_reader() {
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.starts_with("Mode"), "header line first");
     let segments = hotm::scan::read_ornl(&text, hotm::scan::LengthUnit::Millimetre).unwrap();
-    let plan = hotm::compile_file(&hotm::FsWorld, "recipes/examples/island.amr", &[], None)
-        .unwrap()
-        .plan
-        .unwrap();
+    let plan = hotm::compile_file(
+        &hotm::FsWorld::default(),
+        "recipes/examples/island.amr",
+        &[],
+        None,
+    )
+    .unwrap()
+    .plan
+    .unwrap();
     let on = |s: &[hotm::plan::Segment]| -> f64 {
         s.iter().filter(|s| s.laser_on).map(|s| s.length_m()).sum()
     };

@@ -496,8 +496,13 @@ fn a_level_that_fails_stops_the_refinement_and_the_study_exits_3() {
 #[test]
 fn levels_scale_the_plan_as_asked() {
     use hotm::study::convergence::{levels, Band, Settings, Vary};
-    let compiled =
-        hotm::compile_file(&hotm::FsWorld, "recipes/verify/eagar-tsai.amr", &[], None).unwrap();
+    let compiled = hotm::compile_file(
+        &hotm::FsWorld::default(),
+        "recipes/verify/eagar-tsai.amr",
+        &[],
+        None,
+    )
+    .unwrap();
     let mut base = compiled.plan.unwrap();
     let (h, band, travel) = (
         base.resolution.finest_m,

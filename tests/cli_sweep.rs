@@ -367,9 +367,9 @@ fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
         value: "40um".into(),
     }];
     let spec = parse_vary("power=100W..200W:2").unwrap();
-    let axes = resolve_axes(&hotm::FsWorld, path, &base, &[spec]).expect("axes");
+    let axes = resolve_axes(&hotm::FsWorld::default(), path, &base, &[spec]).expect("axes");
     let mut compiled =
-        compile_cases(&hotm::FsWorld, path, None, grid(&axes, &base)).expect("compile");
+        compile_cases(&hotm::FsWorld::default(), path, None, grid(&axes, &base)).expect("compile");
     // Break the first case's plan the way a bad plan file could: liquidus below solidus
     // passes the memory check and is refused by the kernel when it sets up the material.
     let material = &mut compiled.cases[0].plan.materials[0];

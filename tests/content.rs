@@ -160,7 +160,7 @@ fn embedded_stdlib_is_the_stdlib_folder() {
         return; // another tree is under test; the embedded copy is this crate's
     }
     let mut on_disk: Vec<String> = world().stdlib_files().into_iter().map(|(p, _)| p).collect();
-    let mut embedded: Vec<String> = hotm::FsWorld
+    let mut embedded: Vec<String> = hotm::FsWorld::default()
         .stdlib_files()
         .into_iter()
         .map(|(p, _)| p)

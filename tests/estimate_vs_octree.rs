@@ -21,7 +21,7 @@ fn compile(path: &std::path::Path, recipe: &str) -> Result<hotm::Plan, String> {
             .map(|l| format!("{l}\n"))
             .collect();
         assert_ne!(without.len(), text.len(), "{recipe}: no output line");
-        let loaded = hotm::load_text(&FsWorld, path, &without, &[]);
+        let loaded = hotm::load_text(&FsWorld::default(), path, &without, &[]);
         let (plan, found) = hotm::compile(&loaded, None);
         let mut diagnostics = loaded.diagnostics;
         diagnostics.extend(found);
@@ -31,7 +31,7 @@ fn compile(path: &std::path::Path, recipe: &str) -> Result<hotm::Plan, String> {
             diagnostics,
         }
     } else {
-        hotm::compile_file(&FsWorld, path, &[], None).map_err(|e| e.to_string())?
+        hotm::compile_file(&FsWorld::default(), path, &[], None).map_err(|e| e.to_string())?
     };
     compiled
         .plan

@@ -268,8 +268,13 @@ fn estimates_never_loop_or_overflow_on_any_number() {
         ..Config::default()
     });
     let template = {
-        let compiled =
-            hotm::compile_file(&hotm::FsWorld, "recipes/verify/eagar-tsai.amr", &[], None).unwrap();
+        let compiled = hotm::compile_file(
+            &hotm::FsWorld::default(),
+            "recipes/verify/eagar-tsai.amr",
+            &[],
+            None,
+        )
+        .unwrap();
         compiled.plan.unwrap()
     };
     runner

@@ -486,7 +486,7 @@ fn plan_seeds() -> Vec<Value> {
         .collect();
     files.sort();
     for path in files {
-        let Ok(loaded) = hotm::load(&hotm::FsWorld, &path, &[]) else {
+        let Ok(loaded) = hotm::load(&hotm::FsWorld::default(), &path, &[]) else {
             continue;
         };
         for scene in &loaded.recipe.scenes {

@@ -93,8 +93,13 @@ fn plan_validation_and_the_probe_writer_agree_on_names() {
         &["centre", "edge_50um", "deep.1", "x-2"],
         &["é"],
     ];
-    let compiled =
-        hotm::compile_file(&hotm::FsWorld, "recipes/verify/eagar-tsai.amr", &[], None).unwrap();
+    let compiled = hotm::compile_file(
+        &hotm::FsWorld::default(),
+        "recipes/verify/eagar-tsai.amr",
+        &[],
+        None,
+    )
+    .unwrap();
     for names in name_sets {
         let mut plan = compiled.plan.clone().unwrap();
         plan.outputs.probes = names

@@ -7,8 +7,13 @@ use serde_json::{json, Value};
 use std::process::Command;
 
 fn compiled_plan() -> Value {
-    let compiled = hotm::compile_file(&hotm::FsWorld, "recipes/verify/eagar-tsai.amr", &[], None)
-        .expect("the recipe reads");
+    let compiled = hotm::compile_file(
+        &hotm::FsWorld::default(),
+        "recipes/verify/eagar-tsai.amr",
+        &[],
+        None,
+    )
+    .expect("the recipe reads");
     let plan = compiled.plan.expect("the recipe compiles");
     serde_json::to_value(&plan).expect("a plan is JSON")
 }

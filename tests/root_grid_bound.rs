@@ -64,7 +64,7 @@ fn exact_multiples_get_no_extra_root() {
 /// octree count.
 fn check(recipe: &str, finest_um: f64) -> String {
     let set = Override::parse(&format!("finest={finest_um}um")).unwrap();
-    let compiled = hotm::compile_file(&FsWorld, recipe, &[set], None).unwrap();
+    let compiled = hotm::compile_file(&FsWorld::default(), recipe, &[set], None).unwrap();
     let plan = compiled.plan.expect("the recipe compiles");
     let geometry = Geometry::from_plan(&plan).unwrap();
     let tree = geometry

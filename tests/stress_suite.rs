@@ -201,7 +201,7 @@ fn fast_scan_errors(sets: &[&str]) -> (Value, [f64; 3]) {
         .map(|x| hotm::Override::parse(x).unwrap())
         .collect();
     let compiled = hotm::compile_file(
-        &hotm::FsWorld,
+        &hotm::FsWorld::default(),
         "recipes/stress/fast-scan.amr",
         &overrides,
         None,

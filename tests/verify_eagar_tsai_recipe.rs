@@ -14,8 +14,13 @@ use hotm::{FsWorld, Override};
 /// Relative errors (L, W, D) of the recipe run with `sets` against Eagar-Tsai.
 fn errors(sets: &[&str]) -> [f64; 3] {
     let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
-    let compiled =
-        hotm::compile_file(&FsWorld, "recipes/verify/eagar-tsai.amr", &overrides, None).unwrap();
+    let compiled = hotm::compile_file(
+        &FsWorld::default(),
+        "recipes/verify/eagar-tsai.amr",
+        &overrides,
+        None,
+    )
+    .unwrap();
     let plan = compiled.plan.expect("the verification recipe compiles");
     let reference = EagarTsai::from_plan(&plan)
         .unwrap()

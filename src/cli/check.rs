@@ -91,7 +91,7 @@ fn check_file(file: &Path, overrides: &Result<(Vec<Override>, Limits), Problem>)
         Ok((o, l)) => (o, l),
         Err(problem) => return Found::Stopped(problem.clone()),
     };
-    match hotm::check_with(&FsWorld, file, overrides, limits) {
+    match hotm::check_with(&FsWorld::default(), file, overrides, limits) {
         Ok(checked) => Found::Checked(checked),
         Err(e) => Found::Stopped(load_error(&e)),
     }

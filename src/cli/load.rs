@@ -47,9 +47,14 @@ pub fn load_plan(
         }
         return Ok(plan);
     }
-    let compiled =
-        hotm::compile_file_with(&FsWorld, file, overrides, input.scene.as_deref(), limits)
-            .map_err(|e| load_error(&e).report())?;
+    let compiled = hotm::compile_file_with(
+        &FsWorld::default(),
+        file,
+        overrides,
+        input.scene.as_deref(),
+        limits,
+    )
+    .map_err(|e| load_error(&e).report())?;
     report::print_diagnostics(&compiled.diagnostics, &compiled.sources, color);
     compiled
         .plan

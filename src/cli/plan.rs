@@ -32,7 +32,7 @@ pub fn plan(args: &PlanArgs, color: bool) -> Outcome {
     let run_limits = args.memory.run_limits()?;
     let file = &args.input.file;
     let compiled = hotm::compile_file_with(
-        &FsWorld,
+        &FsWorld::default(),
         file,
         &overrides,
         args.input.scene.as_deref(),

@@ -60,7 +60,7 @@ pub fn scan(args: &ScanArgs, color: bool) -> Outcome {
 fn export(args: &ExportArgs, color: bool) -> Outcome {
     let overrides = args.input.overrides.parse()?;
     let compiled = hotm::compile_file(
-        &FsWorld,
+        &FsWorld::default(),
         &args.input.file,
         &overrides,
         args.input.scene.as_deref(),

@@ -20,7 +20,7 @@ pub struct StdlibArgs {
 
 /// List the materials, scans and functions.
 pub fn stdlib(args: &StdlibArgs) -> Outcome {
-    let world = FsWorld;
+    let world = FsWorld::default();
     let mut materials = Vec::new();
     let mut scans = Vec::new();
     let mut had_errors = false;

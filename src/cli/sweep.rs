@@ -81,10 +81,10 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
     };
     let limit = args.memory.bytes()?;
     let run_limits = args.memory.run_limits()?;
-    let axes =
-        resolve_axes(&FsWorld, file, &overrides, &specs).map_err(|e| sweep_error(e, color))?;
+    let axes = resolve_axes(&FsWorld::default(), file, &overrides, &specs)
+        .map_err(|e| sweep_error(e, color))?;
     let compiled = compile_cases_with(
-        &FsWorld,
+        &FsWorld::default(),
         file,
         args.input.scene.as_deref(),
         grid(&axes, &overrides),

@@ -23,6 +23,12 @@ pub enum Code {
     Cycle,
     ImportNotFound,
     ImportCycle,
+    /// A name that two used libraries both define, written without its library's name.
+    AmbiguousName,
+    /// Two different used files that would be reached under the same library name.
+    LibraryNameClash,
+    /// A parameterised scan named like a built-in function.
+    BuiltinName,
     NoScene,
     SeveralScenes,
     // Units and arithmetic.
@@ -107,6 +113,9 @@ impl Code {
         Code::Cycle,
         Code::ImportNotFound,
         Code::ImportCycle,
+        Code::AmbiguousName,
+        Code::LibraryNameClash,
+        Code::BuiltinName,
         Code::NoScene,
         Code::SeveralScenes,
         Code::UnknownUnit,
@@ -174,6 +183,9 @@ impl Code {
             Code::Cycle => "amr::cycle",
             Code::ImportNotFound => "amr::import_not_found",
             Code::ImportCycle => "amr::import_cycle",
+            Code::AmbiguousName => "amr::ambiguous_name",
+            Code::LibraryNameClash => "amr::library_name_clash",
+            Code::BuiltinName => "amr::builtin_name",
             Code::NoScene => "amr::no_scene",
             Code::SeveralScenes => "amr::several_scenes",
             Code::UnknownUnit => "amr::unknown_unit",

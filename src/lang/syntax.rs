@@ -34,12 +34,27 @@ pub enum Item {
     Use { path: String, span: Span },
     /// `let name = expr`
     Let { name: Ident, value: Expr },
-    /// `material name { ... }`
-    Material { name: Ident, body: Block },
-    /// `scan name = expr`
-    Scan { name: Ident, value: Expr },
+    /// `material name { ... }`, or `material name = base { changes }`
+    Material {
+        name: Ident,
+        base: Option<Ident>,
+        body: Block,
+    },
+    /// `scan name = expr`, or `scan name(params) = expr`
+    Scan {
+        name: Ident,
+        params: Option<Vec<Param>>,
+        value: Expr,
+    },
     /// `scene name { ... }`
     Scene { name: Ident, body: Block },
+}
+
+/// A parameter of a scan definition, with its default value if it has one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    pub name: Ident,
+    pub default: Option<Expr>,
 }
 
 /// `{ entry entry ... }`
@@ -308,16 +323,31 @@ impl Builder {
             }
             Rule::scan_item => {
                 let name = self.ident(next()?);
+                let mut part = next()?;
+                let mut params = None;
+                if part.as_rule() == Rule::params {
+                    params = Some(self.params(part)?);
+                    part = next()?;
+                }
                 Item::Scan {
                     name,
-                    value: self.expr(next()?)?,
+                    params,
+                    value: self.expr(part)?,
                 }
             }
             Rule::material_item => {
                 let name = self.ident(next()?);
+                let mut part = next()?;
+                let mut base = None;
+                if part.as_rule() == Rule::material_base {
+                    let dotted = part.into_inner().next().ok_or_else(|| internal(span))?;
+                    base = Some(self.ident(dotted));
+                    part = next()?;
+                }
                 Item::Material {
                     name,
-                    body: self.block(next()?)?,
+                    base,
+                    body: self.block(part)?,
                 }
             }
             Rule::scene_item => {
@@ -329,6 +359,21 @@ impl Builder {
             }
             _ => return Err(internal(span)),
         })
+    }
+
+    fn params(&self, pair: Pair<Rule>) -> Result<Vec<Param>, Diagnostic> {
+        let mut out = Vec::new();
+        for param in pair.into_inner() {
+            let span = self.span(&param);
+            let mut inner = param.into_inner();
+            let name = self.ident(inner.next().ok_or_else(|| internal(span))?);
+            let default = match inner.next() {
+                Some(e) => Some(self.expr(e)?),
+                None => None,
+            };
+            out.push(Param { name, default });
+        }
+        Ok(out)
     }
 
     fn block(&self, pair: Pair<Rule>) -> Result<Block, Diagnostic> {
@@ -842,7 +887,9 @@ fn describe_expected(rules: &[Rule]) -> String {
             Rule::kw_use | Rule::kw_let | Rule::kw_material | Rule::kw_scan | Rule::kw_scene => {
                 "`use`, `let`, `material`, `scan` or `scene`"
             }
-            Rule::ident => "a name",
+            Rule::ident | Rule::dotted => "a name",
+            Rule::params | Rule::param => "a parameter",
+            Rule::material_base => "`=` and a material",
             Rule::use_path | Rule::path_part => "a library path such as `materials/in625`",
             Rule::block => "`{`",
             Rule::assign | Rule::sub_block | Rule::bare_entry => "an entry",

@@ -19,15 +19,33 @@ pub trait World {
     fn read(&self, path: &Path) -> std::io::Result<String>;
     /// Text of a standard library file by its path inside `stdlib/` (`materials/in625.amr`).
     fn stdlib(&self, relative: &str) -> Option<String>;
-    /// Every standard library file (path inside `stdlib/`, text), for `hotm stdlib`.
+    /// Every standard library file (path inside `stdlib/`, text), for `hotm lib`.
     fn stdlib_files(&self) -> Vec<(String, String)>;
+    /// The library path: folders a `use` searches after the using file's own folder and
+    /// before the standard library, in order.
+    fn lib_path(&self) -> Vec<PathBuf> {
+        Vec::new()
+    }
 }
 
-/// The real file system plus the embedded standard library.
+/// The real file system, the folders of the library path, and the embedded standard library.
 #[derive(Clone, Debug, Default)]
-pub struct FsWorld;
+pub struct FsWorld {
+    pub lib_path: Vec<PathBuf>,
+}
+
+impl FsWorld {
+    /// The file system with these library folders (searched in order).
+    pub fn with_lib_path(lib_path: Vec<PathBuf>) -> Self {
+        FsWorld { lib_path }
+    }
+}
 
 impl World for FsWorld {
+    fn lib_path(&self) -> Vec<PathBuf> {
+        self.lib_path.clone()
+    }
+
     fn read(&self, path: &Path) -> std::io::Result<String> {
         std::fs::read_to_string(path)
     }
@@ -53,6 +71,7 @@ impl World for FsWorld {
 pub struct MemoryWorld {
     pub files: HashMap<PathBuf, String>,
     pub stdlib: HashMap<String, String>,
+    pub lib_path: Vec<PathBuf>,
 }
 
 impl MemoryWorld {
@@ -76,6 +95,12 @@ impl MemoryWorld {
         self
     }
 
+    /// Add a folder to the library path.
+    pub fn with_lib_dir(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.lib_path.push(dir.into());
+        self
+    }
+
     /// Use the real embedded standard library.
     pub fn with_embedded_stdlib(mut self) -> Self {
         for (p, t) in embedded_stdlib() {
@@ -86,6 +111,10 @@ impl MemoryWorld {
 }
 
 impl World for MemoryWorld {
+    fn lib_path(&self) -> Vec<PathBuf> {
+        self.lib_path.clone()
+    }
+
     fn read(&self, path: &Path) -> std::io::Result<String> {
         let normal = normalize(path);
         self.files

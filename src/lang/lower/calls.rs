@@ -1,6 +1,7 @@
 //! Calls of built-in functions: a call's arguments matched to the built-in's parameters
 //! (unknown, surplus unnamed and duplicate arguments reported), then the built-in's lowering
 //! function run on them; unknown functions and outputs used as values are reported here.
+//! A name that is no built-in is tried as a named scan (`scan_definitions.rs`).
 
 use super::builtins::{builtin, value_function_names, Builtin, Lowering};
 use super::Lowerer;
@@ -61,11 +62,25 @@ impl<'w> Lowerer<'w> {
         args: &[Arg],
         span: Span,
     ) -> Option<SpannedValue> {
-        let Some(builtin) = builtin(&name.name) else {
-            let help = did_you_mean_help(&name.name, value_function_names()).unwrap_or_else(|| {
-                let names: Vec<&str> = value_function_names().collect();
-                format!("the functions are: {}", names.join(", "))
-            });
+        let builtin = builtin(&name.name).filter(|_| !name.name.contains('.'));
+        if builtin.is_none() {
+            if let Some(value) = self.user_call(name, args, span) {
+                return value;
+            }
+        }
+        let Some(builtin) = builtin else {
+            let mut candidates: Vec<String> = self
+                .scans
+                .iter()
+                .filter(|s| s.params.is_some())
+                .map(|s| s.name.name.clone())
+                .collect();
+            candidates.extend(value_function_names().map(str::to_string));
+            let help = did_you_mean_help(&name.name, candidates.iter().map(String::as_str))
+                .unwrap_or_else(|| {
+                    let names: Vec<&str> = value_function_names().collect();
+                    format!("the functions are: {}", names.join(", "))
+                });
             self.error(
                 Diagnostic::error(
                     Code::UnknownFunction,

@@ -43,30 +43,48 @@ impl<'w> Lowerer<'w> {
                             state: SlotState::Pending,
                         });
                     }
-                    Item::Material { name, body } => {
-                        if let Some(&previous) = self.material_index.get(&name.name) {
-                            let first = self.materials[previous].name.span;
-                            self.error(duplicate_name(name, first, "material"));
+                    Item::Material { name, base, body } => {
+                        if !self.register_shared(file, name, Shared::Material) {
                             continue;
                         }
-                        self.material_index
-                            .insert(name.name.clone(), self.materials.len());
                         self.materials.push(MaterialDef {
                             name: name.clone(),
                             scope: file,
                             body: Rc::new(body.clone()),
+                            base: base.clone(),
+                            merged: None,
                         });
                     }
-                    Item::Scan { name, value } => {
-                        if let Some(&previous) = self.scan_index.get(&name.name) {
-                            let first = self.scans[previous].name.span;
-                            self.error(duplicate_name(name, first, "scan"));
+                    Item::Scan {
+                        name,
+                        params,
+                        value,
+                    } => {
+                        if params.is_some() && super::builtins::builtin(&name.name).is_some() {
+                            self.error(
+                                Diagnostic::error(
+                                    Code::BuiltinName,
+                                    format!(
+                                        "scan `{}` has the name of a built-in function",
+                                        name.name
+                                    ),
+                                    name.span,
+                                    "a built-in's name",
+                                )
+                                .with_help(format!(
+                                    "a call `{}(...)` would be ambiguous: give the scan another name",
+                                    name.name
+                                )),
+                            );
                             continue;
                         }
-                        self.scan_index.insert(name.name.clone(), self.scans.len());
+                        if !self.register_shared(file, name, Shared::Scan) {
+                            continue;
+                        }
                         self.scans.push(ScanDef {
                             name: name.clone(),
                             scope: file,
+                            params: params.clone().map(Rc::new),
                             expr: Rc::new(value.clone()),
                             state: SlotState::Pending,
                         });
@@ -75,6 +93,63 @@ impl<'w> Lowerer<'w> {
                 }
             }
         }
+    }
+
+    /// Index a material or scan about to be pushed; false (reported) when its name is taken
+    /// in the same file, or by another file where one of the two is the recipe itself. Two
+    /// libraries defining one name are both kept: the bare name is then ambiguous and each is
+    /// reached as `library.name`.
+    fn register_shared(&mut self, file: FileId, name: &Ident, kind: Shared) -> bool {
+        let (by_file, index, next) = match kind {
+            Shared::Material => (
+                &mut self.material_by_file,
+                &mut self.material_index,
+                self.materials.len(),
+            ),
+            Shared::Scan => (
+                &mut self.scan_by_file,
+                &mut self.scan_index,
+                self.scans.len(),
+            ),
+        };
+        let word = match kind {
+            Shared::Material => "material",
+            Shared::Scan => "scan",
+        };
+        if let Some(&previous) = by_file.get(&(file, name.name.clone())) {
+            let first = match kind {
+                Shared::Material => self.materials[previous].name.span,
+                Shared::Scan => self.scans[previous].name.span,
+            };
+            self.error(duplicate_name(name, first, word));
+            return false;
+        }
+        by_file.insert((file, name.name.clone()), next);
+        let Some(&previous) = index.get(&name.name) else {
+            index.insert(name.name.clone(), next);
+            return true;
+        };
+        let (first, first_file) = match kind {
+            Shared::Material => (
+                self.materials[previous].name.clone(),
+                self.materials[previous].scope,
+            ),
+            Shared::Scan => (
+                self.scans[previous].name.clone(),
+                self.scans[previous].scope,
+            ),
+        };
+        if file == self.main || first_file == self.main {
+            by_file.remove(&(file, name.name.clone()));
+            self.error(duplicate_name(name, first.span, word));
+            return false;
+        }
+        let both = self.ambiguous.entry(name.name.clone()).or_default();
+        if both.is_empty() {
+            both.push(first);
+        }
+        both.push(name.clone());
+        true
     }
 
     pub(super) fn apply_overrides(&mut self, overrides: &[Override]) {
@@ -158,10 +233,20 @@ impl<'w> Lowerer<'w> {
             }
         }
         for index in 0..self.scans.len() {
+            // A parameterised scan is evaluated where it is called; here only when every
+            // parameter has a default (its value as `scan = NAME` would give it).
+            let value = match &self.scans[index].params {
+                None => self.eval_scan(index),
+                Some(params) if params.iter().all(|p| p.default.is_some()) => {
+                    let span = self.scans[index].name.span;
+                    self.scan_value(index, span)
+                }
+                Some(_) => None,
+            };
             if let Some(SpannedValue {
                 value: Value::Scan(scan),
                 ..
-            }) = self.eval_scan(index)
+            }) = value
             {
                 let name = &self.scans[index].name;
                 recipe
@@ -192,6 +277,13 @@ impl<'w> Lowerer<'w> {
         }
         recipe
     }
+}
+
+/// What `register_shared` indexes.
+#[derive(Clone, Copy)]
+enum Shared {
+    Material,
+    Scan,
 }
 
 pub(super) fn duplicate_name(name: &Ident, first: Span, kind: &str) -> Diagnostic {

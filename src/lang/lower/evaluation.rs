@@ -32,7 +32,10 @@ impl<'w> Lowerer<'w> {
         self.lets[index].state = SlotState::Busy;
         let (scope, expr) = (self.lets[index].scope, self.lets[index].expr.clone());
         // `--set` values live in their own source but are evaluated in the main file's scope.
+        // A let never sees the parameters of a scan that uses it.
+        let frames = std::mem::take(&mut self.frames);
         let value = self.eval(scope, &expr);
+        self.frames = frames;
         if let SlotState::Done(_) = self.lets[index].state {
             return None;
         }
@@ -58,26 +61,10 @@ impl<'w> Lowerer<'w> {
         }
         self.scans[index].state = SlotState::Busy;
         let (scope, expr) = (self.scans[index].scope, self.scans[index].expr.clone());
+        let frames = std::mem::take(&mut self.frames);
         let value = self.eval(scope, &expr);
-        let value = match value {
-            Some(sv) => match sv.value {
-                Value::Scan(_) => Some(sv),
-                ref other => {
-                    let kind = other.kind();
-                    self.error(
-                        Diagnostic::error(
-                            Code::TypeMismatch,
-                            format!("expected a scan, found {kind}"),
-                            sv.span,
-                            "not a scan",
-                        )
-                        .with_help(format!("a scan is made by {}", scan_function_list())),
-                    );
-                    None
-                }
-            },
-            None => None,
-        };
+        self.frames = frames;
+        let value = self.expect_scan(value);
         if let SlotState::Done(_) = self.scans[index].state {
             return None;
         }
@@ -85,7 +72,39 @@ impl<'w> Lowerer<'w> {
         value
     }
 
+    /// The value if it is a scan; otherwise reported.
+    pub(super) fn expect_scan(&mut self, value: Option<SpannedValue>) -> Option<SpannedValue> {
+        let sv = value?;
+        if let Value::Scan(_) = sv.value {
+            return Some(sv);
+        }
+        let kind = sv.value.kind();
+        self.error(
+            Diagnostic::error(
+                Code::TypeMismatch,
+                format!("expected a scan, found {kind}"),
+                sv.span,
+                "not a scan",
+            )
+            .with_help(format!("a scan is made by {}", scan_function_list())),
+        );
+        None
+    }
+
     pub(super) fn eval(&mut self, scope: FileId, expr: &Expr) -> Option<SpannedValue> {
+        // An expression is evaluated in the file it is written in: a derived material's body
+        // holds entries of its base's file beside its own. (`--set` sources, which have no
+        // folder, are evaluated in the scope they are given.)
+        let scope = if expr.span.file != scope
+            && self
+                .files
+                .get(expr.span.file.0 as usize)
+                .is_some_and(|f| !matches!(f.dir, FileDir::None))
+        {
+            expr.span.file
+        } else {
+            scope
+        };
         if self.depth > MAX_DEPTH {
             self.error(Diagnostic::error(
                 Code::Cycle,
@@ -236,6 +255,13 @@ impl<'w> Lowerer<'w> {
         } else {
             scope
         };
+        if let Some(frame) = self.frames.last() {
+            if frame.scope == scope {
+                if let Some(v) = frame.values.get(name) {
+                    return Some(v.clone());
+                }
+            }
+        }
         if let Some(&index) = self.let_index.get(&(scope, name.to_string())) {
             let origin = self.lets[index]
                 .overridden
@@ -245,15 +271,20 @@ impl<'w> Lowerer<'w> {
             v.origin = Some(origin);
             return Some(v);
         }
-        if self.material_index.contains_key(name) {
-            return Some(SpannedValue::new(Value::Material(name.to_string()), span));
+        if let Some(&index) = self.material_index.get(name) {
+            if self.refuse_ambiguous(name, span) {
+                return None;
+            }
+            return Some(SpannedValue::new(
+                Value::Material(self.material_key(index)),
+                span,
+            ));
         }
         if let Some(&index) = self.scan_index.get(name) {
-            let origin = self.scans[index].name.span;
-            let mut v = self.eval_scan(index)?;
-            v.span = span;
-            v.origin = Some(origin);
-            return Some(v);
+            if self.refuse_ambiguous(name, span) {
+                return None;
+            }
+            return self.scan_value(index, span);
         }
         Some(SpannedValue::new(Value::Word(name.to_string()), span))
     }
@@ -333,10 +364,16 @@ impl<'w> Lowerer<'w> {
             .iter()
             .find(|l| l.name.name == name && l.scope != scope && l.scope != self.main)
         {
-            // A let of a used file: lets are not exported through `use`.
+            // A let of a used file: reached under the library's name.
             let file = self.sources.get(elsewhere.scope).name.clone();
+            let library = self
+                .namespaces
+                .iter()
+                .find(|(_, f)| **f == elsewhere.scope)
+                .map(|(n, _)| n.clone())
+                .unwrap_or_default();
             Some(format!(
-                "`{name}` is a `let` of {file}, and lets are not exported through `use` (only materials and named scans are): define `let {name} = ...` in this file"
+                "`{name}` is a `let` of {file}: a library's lets are reached under its name, `{library}.{name}`"
             ))
         } else {
             did_you_mean_help(name, candidates.iter().map(String::as_str))
@@ -376,20 +413,76 @@ impl<'w> Lowerer<'w> {
         member: &Ident,
         span: Span,
     ) -> Option<SpannedValue> {
-        let ExprKind::Name(base_name) = &base.kind else {
-            if let ExprKind::Number { unit: Some(_), .. } = &base.kind {
-                self.unit_with_a_dot(member, span);
+        // `library.name` (a library's let, material or scan), and `library.material.value`.
+        let mut library_material = None;
+        match &base.kind {
+            ExprKind::Name(library)
+                if self.is_library(library)
+                    && !self.let_index.contains_key(&(scope, library.clone())) =>
+            {
+                let defined = self.namespaces.get(library).is_some_and(|&f| {
+                    let key = (f, member.name.clone());
+                    self.let_index.contains_key(&key)
+                        || self.material_by_file.contains_key(&key)
+                        || self.scan_by_file.contains_key(&key)
+                });
+                if defined || !self.material_index.contains_key(library) {
+                    let q = self.qualified(library, &member.name, span)?;
+                    return self.qualified_value(q, span);
+                }
+            }
+            ExprKind::Member {
+                base: inner,
+                member: name,
+            } => {
+                if let ExprKind::Name(library) = &inner.kind {
+                    if self.is_library(library) {
+                        match self.qualified(library, &name.name, base.span)? {
+                            super::namespaces::Qualified::Material(i) => library_material = Some(i),
+                            _ => {
+                                self.error(Diagnostic::error(
+                                    Code::TypeMismatch,
+                                    "only a material's properties can be read with `.`",
+                                    base.span,
+                                    "not a material",
+                                ));
+                                return None;
+                            }
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+        let bare_name;
+        let base_name = match (&base.kind, library_material) {
+            (_, Some(i)) => {
+                bare_name = self.materials[i].name.name.clone();
+                &bare_name
+            }
+            (ExprKind::Name(n), None) => n,
+            _ => {
+                if let ExprKind::Number { unit: Some(_), .. } = &base.kind {
+                    self.unit_with_a_dot(member, span);
+                    return None;
+                }
+                self.error(Diagnostic::error(
+                    Code::TypeMismatch,
+                    "only a material's properties can be read with `.`",
+                    base.span,
+                    "not a material",
+                ));
                 return None;
             }
-            self.error(Diagnostic::error(
-                Code::TypeMismatch,
-                "only a material's properties can be read with `.`",
-                base.span,
-                "not a material",
-            ));
-            return None;
         };
-        let Some(&index) = self.material_index.get(base_name) else {
+        if library_material.is_none()
+            && self.material_index.contains_key(base_name)
+            && self.refuse_ambiguous(base_name, base.span)
+        {
+            return None;
+        }
+        let Some(index) = library_material.or_else(|| self.material_index.get(base_name).copied())
+        else {
             let is_let = self.let_index.contains_key(&(scope, base_name.clone()));
             let is_unit = crate::lang::units::lookup(base_name).is_some()
                 && crate::lang::units::lookup(&member.name).is_some();
@@ -445,7 +538,8 @@ impl<'w> Lowerer<'w> {
         }
         let (mscope, body, mname) = {
             let m = &self.materials[index];
-            (m.scope, m.body.clone(), m.name.clone())
+            let body = m.merged.clone().unwrap_or_else(|| m.body.clone());
+            (m.scope, body, m.name.clone())
         };
         let entry = body.entries.iter().find_map(|e| match e {
             Entry::Assign { key, value, .. } if key.name == member.name => Some(value.clone()),
@@ -463,7 +557,10 @@ impl<'w> Lowerer<'w> {
             );
             return None;
         };
-        let mut v = self.eval(mscope, &expr)?;
+        let frames = std::mem::take(&mut self.frames);
+        let v = self.eval(mscope, &expr);
+        self.frames = frames;
+        let mut v = v?;
         v.origin = Some(v.span);
         v.span = span;
         Some(v)

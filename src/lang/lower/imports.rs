@@ -1,5 +1,6 @@
-//! Files and `use` imports: parse each file once, resolve `use` from the file's folder and
-//! then the standard library, and report missing files and import cycles.
+//! Files and `use` imports: parse each file once, resolve `use` from the file's folder, then
+//! the folders of the library path (`World::lib_path`), then the standard library, and report
+//! missing files and import cycles.
 
 use super::{FileDir, FileInfo, ImportKey, Lowerer};
 use crate::lang::diagnostic::{did_you_mean, Code, Diagnostic};
@@ -7,7 +8,7 @@ use crate::lang::span::{FileId, Origin, Span};
 use crate::lang::syntax;
 use crate::lang::syntax::Item;
 use crate::lang::world::{join_stdlib, normalize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
 impl<'w> Lowerer<'w> {
@@ -76,28 +77,7 @@ impl<'w> Lowerer<'w> {
             FileDir::Disk(d) => {
                 let candidate = normalize(&d.join(&relative));
                 searched.push(candidate.display().to_string());
-                let key = ImportKey::Disk(candidate.clone());
-                if self.loaded.contains_key(&key) || stack.iter().any(|(k, _)| *k == key) {
-                    found = Some((
-                        key,
-                        String::new(),
-                        Origin::Text,
-                        String::new(),
-                        FileDir::None,
-                    ));
-                } else if let Ok(text) = self.world.read(&candidate) {
-                    let parent = candidate
-                        .parent()
-                        .map(Path::to_path_buf)
-                        .unwrap_or_default();
-                    found = Some((
-                        key,
-                        candidate.display().to_string(),
-                        Origin::File(candidate.clone()),
-                        text,
-                        FileDir::Disk(parent),
-                    ));
-                }
+                found = self.disk_candidate(candidate, stack);
             }
             FileDir::Stdlib(d) => {
                 let candidate = join_stdlib(d, &relative);
@@ -107,6 +87,16 @@ impl<'w> Lowerer<'w> {
                 }
             }
             FileDir::None => {}
+        }
+        if !matches!(dir, FileDir::Stdlib(_)) {
+            for lib in self.world.lib_path() {
+                if found.is_some() {
+                    break;
+                }
+                let candidate = normalize(&lib.join(&relative));
+                searched.push(candidate.display().to_string());
+                found = self.disk_candidate(candidate, stack);
+            }
         }
         if found.is_none() {
             let candidate = join_stdlib("", &relative);
@@ -159,10 +149,41 @@ impl<'w> Lowerer<'w> {
             self.error(d);
             return;
         }
-        if self.loaded.contains_key(&key) {
-            return;
+        let id = match self.loaded.get(&key) {
+            Some(&id) => id,
+            None => self.load_file(key, name, origin, text, file_dir, stack),
+        };
+        self.register_namespace(path, span, id);
+    }
+
+    /// The file at `candidate` if it exists (or is loaded or being loaded already).
+    pub(super) fn disk_candidate(
+        &self,
+        candidate: PathBuf,
+        stack: &[(ImportKey, Span)],
+    ) -> Option<(ImportKey, String, Origin, String, FileDir)> {
+        let key = ImportKey::Disk(candidate.clone());
+        if self.loaded.contains_key(&key) || stack.iter().any(|(k, _)| *k == key) {
+            return Some((
+                key,
+                String::new(),
+                Origin::Text,
+                String::new(),
+                FileDir::None,
+            ));
         }
-        self.load_file(key, name, origin, text, file_dir, stack);
+        let text = self.world.read(&candidate).ok()?;
+        let parent = candidate
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        Some((
+            key,
+            candidate.display().to_string(),
+            Origin::File(candidate.clone()),
+            text,
+            FileDir::Disk(parent),
+        ))
     }
 
     pub(super) fn stdlib_candidate(

@@ -13,8 +13,10 @@ impl<'w> Lowerer<'w> {
     pub(super) fn lower_material(&mut self, index: usize) -> Option<Material> {
         let (scope, body, id) = {
             let m = &self.materials[index];
-            (m.scope, m.body.clone(), m.name.clone())
+            let body = m.merged.clone().unwrap_or_else(|| m.body.clone());
+            (m.scope, body, m.name.clone())
         };
+        let key = self.material_key(index);
         const KEYS: &[&str] = &[
             "name",
             "source",
@@ -85,7 +87,7 @@ impl<'w> Lowerer<'w> {
         let liquid = phases.pop().flatten();
         let solid = phases.pop().flatten();
         Some(Material {
-            id: Spanned::new(id.name.clone(), id.span),
+            id: Spanned::new(key, id.span),
             name,
             source,
             solidus_k: solidus,

@@ -40,9 +40,12 @@ mod hatches;
 mod imports;
 mod laser;
 mod materials;
+mod materials_derived;
+mod namespaces;
 mod outputs;
 mod paths;
 mod physics;
+mod scan_definitions;
 mod scenes;
 mod shapes;
 
@@ -114,6 +117,7 @@ pub fn load_text(world: &dyn World, path: &Path, text: String, overrides: &[Over
     );
     lowerer.main = main;
     lowerer.collect_definitions();
+    lowerer.merge_derived_materials();
     lowerer.apply_overrides(overrides);
     let recipe = lowerer.lower_all();
     Loaded {
@@ -173,14 +177,29 @@ struct LetSlot {
 struct MaterialDef {
     name: Ident,
     scope: FileId,
+    /// The body as written.
     body: Rc<Block>,
+    /// `material NAME = BASE { ... }`: the material it is derived from.
+    base: Option<Ident>,
+    /// The body with the base's entries merged in (`materials_derived.rs`); the written body
+    /// for a material without a base. Every entry's expressions keep their own file's spans.
+    merged: Option<Rc<Block>>,
 }
 
 struct ScanDef {
     name: Ident,
     scope: FileId,
+    /// `scan NAME(params) = ...`: its parameters; None for a scan without parentheses.
+    params: Option<Rc<Vec<syntax::Param>>>,
     expr: Rc<Expr>,
     state: SlotState,
+}
+
+/// The arguments of a parameterised scan while its body is evaluated: names visible only in
+/// the body (`scope` is the file the body is written in).
+struct Frame {
+    scope: FileId,
+    values: HashMap<String, SpannedValue>,
 }
 
 /// Deepest evaluation nesting (operators plus names referring to names), a guard against
@@ -202,6 +221,17 @@ struct Lowerer<'w> {
     material_index: HashMap<String, usize>,
     scans: Vec<ScanDef>,
     scan_index: HashMap<String, usize>,
+    /// Materials and scans by the file that defines them, for `library.name`.
+    material_by_file: HashMap<(FileId, String), usize>,
+    scan_by_file: HashMap<(FileId, String), usize>,
+    /// Library names (the file name of a `use` path without `.amr`) and their files.
+    namespaces: HashMap<String, FileId>,
+    /// Material and scan names that several used libraries define: each definition's name.
+    ambiguous: HashMap<String, Vec<Ident>>,
+    /// Arguments of the parameterised scans being evaluated, innermost last.
+    frames: Vec<Frame>,
+    /// Parameterised scans being evaluated (their index), to refuse recursion.
+    calling: Vec<usize>,
     /// Value of `scan_end` (s) while evaluating `until`.
     scan_end: Option<f64>,
     depth: u32,
@@ -227,6 +257,12 @@ impl<'w> Lowerer<'w> {
             material_index: HashMap::new(),
             scans: Vec::new(),
             scan_index: HashMap::new(),
+            material_by_file: HashMap::new(),
+            scan_by_file: HashMap::new(),
+            namespaces: HashMap::new(),
+            ambiguous: HashMap::new(),
+            frames: Vec::new(),
+            calling: Vec::new(),
             scan_end: None,
             depth: 0,
             present_keys: std::collections::HashSet::new(),

@@ -220,7 +220,7 @@ mod tests {
 
     fn ladder_of(n: usize) -> Vec<Level> {
         let compiled = crate::compile_file(
-            &crate::FsWorld,
+            &crate::FsWorld::default(),
             concat!(env!("CARGO_MANIFEST_DIR"), "/recipes/verify/eagar-tsai.amr"),
             &[],
             None,
