@@ -13,7 +13,8 @@ impl<'w> Lowerer<'w> {
     pub(super) fn lower_material(&mut self, index: usize) -> Option<Material> {
         let (scope, body, id) = {
             let m = &self.materials[index];
-            let body = m.merged.clone().unwrap_or_else(|| m.body.clone());
+            // A derived material whose base failed has no body to lower (already reported).
+            let body = m.merged.clone()?;
             (m.scope, body, m.name.clone())
         };
         let key = self.material_key(index);

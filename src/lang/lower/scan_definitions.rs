@@ -4,7 +4,7 @@
 //! recursion refused.
 
 use super::namespaces::Qualified;
-use super::{Frame, Lowerer};
+use super::{Frame, Lowerer, SlotState};
 use crate::lang::diagnostic::{did_you_mean_help, Code, Diagnostic};
 use crate::lang::span::Span;
 use crate::lang::syntax::{Arg, Ident};
@@ -79,11 +79,28 @@ impl<'w> Lowerer<'w> {
             );
             return None;
         };
-        if self.calling.contains(&index) {
+        // A parameterised scan found recursive is marked `Done(None)` (its state is not
+        // used otherwise), so the recursion is reported once however often it is called.
+        if matches!(self.scans[index].state, SlotState::Done(None)) {
+            return None;
+        }
+        if let Some(position) = self.calling.iter().position(|&i| i == index) {
+            let mut chain: Vec<String> = self.calling[position..]
+                .iter()
+                .map(|&i| self.scans[i].name.name.clone())
+                .collect();
+            chain.push(def_name.name.clone());
+            for &i in &self.calling[position..] {
+                self.scans[i].state = SlotState::Done(None);
+            }
             self.error(
                 Diagnostic::error(
                     Code::Cycle,
-                    format!("scan `{}` calls itself", def_name.name),
+                    format!(
+                        "scan `{}` calls itself: {}",
+                        def_name.name,
+                        chain.join(" -> ")
+                    ),
                     function.span,
                     "called again here",
                 )
