@@ -16,6 +16,10 @@ fn main() -> ExitCode {
         }
     };
     let color = cli::color();
+    if let Err(problem) = cli::set_lib_path(&cli.lib) {
+        let outcome: cli::report::Outcome = Err(problem.report());
+        return ExitCode::from(cli::report::outcome_exit_code(&outcome));
+    }
     let outcome = match &cli.command {
         Command::Check(args) => cli::check::check(args, color),
         Command::Plan(args) => cli::plan::plan(args, color),
@@ -23,7 +27,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cli::run::run(args, color),
         Command::Sweep(args) => cli::sweep::sweep(args, color),
         Command::Study(args) => cli::study::study(args, color),
-        Command::Stdlib(args) => cli::stdlib::stdlib(args),
+        Command::Lib(args) => cli::library::lib(args),
         Command::Fmt(args) => cli::fmt::fmt(args, color),
     };
     ExitCode::from(cli::report::outcome_exit_code(&outcome))

@@ -105,6 +105,7 @@ fn plan() -> Plan {
         },
         outputs: Outputs::default(),
         reference: None,
+        libraries: Vec::new(),
         estimate: Estimate::default(),
     }
 }

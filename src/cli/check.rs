@@ -8,7 +8,7 @@ use super::report::{self, load_error, Failed, Outcome, Problem};
 use clap::{Args, ValueEnum};
 use hotm::compile::Limits;
 use hotm::diagnostic::JsonDiagnostic;
-use hotm::{Checked, Code, FsWorld, Override};
+use hotm::{Checked, Code, Override};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `hotm check`.
@@ -91,7 +91,7 @@ fn check_file(file: &Path, overrides: &Result<(Vec<Override>, Limits), Problem>)
         Ok((o, l)) => (o, l),
         Err(problem) => return Found::Stopped(problem.clone()),
     };
-    match hotm::check_with(&FsWorld::default(), file, overrides, limits) {
+    match hotm::check_with(&super::world(), file, overrides, limits) {
         Ok(checked) => Found::Checked(checked),
         Err(e) => Found::Stopped(load_error(&e)),
     }

@@ -6,7 +6,7 @@ use super::args::RecipeInput;
 use super::report::{self, cannot_read, load_error, Failed, Problem};
 use hotm::compile::{check_limits, estimate, Limits};
 use hotm::plan::Plan;
-use hotm::{Code, FsWorld, Override};
+use hotm::{Code, Override};
 
 /// The plan of `input` (its overrides already parsed), or the failure reported.
 /// `limits`: the step and disk limits (`SizeLimits::run_limits`), applied to a plan file's
@@ -48,7 +48,7 @@ pub fn load_plan(
         return Ok(plan);
     }
     let compiled = hotm::compile_file_with(
-        &FsWorld::default(),
+        &super::world(),
         file,
         overrides,
         input.scene.as_deref(),

@@ -5,6 +5,7 @@
 pub mod args;
 pub mod check;
 pub mod fmt;
+pub mod library;
 pub mod load;
 pub mod output_folder;
 pub mod plan;
@@ -14,12 +15,65 @@ pub mod report;
 pub mod run;
 pub mod run_progress;
 pub mod scan;
-pub mod stdlib;
 pub mod study;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
+use hotm::FsWorld;
+use report::Problem;
 use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The library path of this run: the `--lib` folders, then those of `HOTM_LIB_PATH`.
+static LIB_PATH: OnceLock<Vec<PathBuf>> = OnceLock::new();
+
+/// The environment variable of the library path: folders separated by `:` (`;` on Windows).
+pub const LIB_PATH_VARIABLE: &str = "HOTM_LIB_PATH";
+
+/// Set the library path from the `--lib` folders and `HOTM_LIB_PATH`, each made absolute (so
+/// a `use` finds the same files from any folder); a `--lib` that is not a folder is refused,
+/// a folder of the variable that does not exist is skipped with a warning.
+pub fn set_lib_path(flags: &[PathBuf]) -> Result<(), Problem> {
+    let cwd = std::env::current_dir().unwrap_or_default();
+    let mut dirs = Vec::new();
+    for dir in flags {
+        if !dir.is_dir() {
+            return Err(Problem::new(
+                hotm::Code::Usage,
+                format!("--lib {}: not a folder", dir.display()),
+            ));
+        }
+        dirs.push(cwd.join(dir));
+    }
+    if let Some(value) = std::env::var_os(LIB_PATH_VARIABLE) {
+        for dir in std::env::split_paths(&value) {
+            if dir.as_os_str().is_empty() {
+                continue;
+            }
+            if !dir.is_dir() {
+                eprintln!(
+                    "warning: {LIB_PATH_VARIABLE}: {} is not a folder; skipped",
+                    dir.display()
+                );
+                continue;
+            }
+            dirs.push(cwd.join(dir));
+        }
+    }
+    let _ = LIB_PATH.set(dirs);
+    Ok(())
+}
+
+/// The folders of the library path, in search order.
+pub fn lib_path() -> Vec<PathBuf> {
+    LIB_PATH.get().cloned().unwrap_or_default()
+}
+
+/// The file system with this run's library path.
+pub fn world() -> FsWorld {
+    FsWorld::with_lib_path(lib_path())
+}
 
 #[derive(Parser)]
 #[command(
@@ -30,6 +84,10 @@ use std::io::IsTerminal;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// A folder of libraries: `use` searches it after the recipe's own folder and before the
+    /// standard library (repeatable, searched in order, before the folders of HOTM_LIB_PATH).
+    #[arg(long = "lib", value_name = "DIR", global = true)]
+    pub lib: Vec<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -46,8 +104,10 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Studies over many runs of a recipe.
     Study(study::StudyArgs),
-    /// List what the embedded standard library offers: materials, scans, built-in functions.
-    Stdlib(stdlib::StdlibArgs),
+    /// List what every folder of the library path and the standard library provide (each
+    /// definition with its parameters and doc comment), and the built-in functions.
+    #[command(alias = "stdlib")]
+    Lib(library::LibArgs),
     /// Reformat recipes in the canonical layout.
     Fmt(fmt::FmtArgs),
 }

@@ -6,7 +6,7 @@ use super::args::{RecipeInput, SizeLimits};
 use super::report::{self, load_error, Outcome, Problem};
 use clap::Args;
 use hotm::compile::memory;
-use hotm::{Code, Diagnostic, FsWorld};
+use hotm::{Code, Diagnostic};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `hotm plan`.
@@ -32,7 +32,7 @@ pub fn plan(args: &PlanArgs, color: bool) -> Outcome {
     let run_limits = args.memory.run_limits()?;
     let file = &args.input.file;
     let compiled = hotm::compile_file_with(
-        &FsWorld::default(),
+        &super::world(),
         file,
         &overrides,
         args.input.scene.as_deref(),
@@ -155,6 +155,14 @@ fn summary(plan: &hotm::Plan, file: &Path, limit: Option<u64>) -> String {
         bytes(plan.estimate.memory_bytes),
         limit.map_or(String::new(), |l| format!(" (limit {})", bytes(l)))
     );
+    for library in &plan.libraries {
+        let _ = writeln!(
+            s,
+            "  library    {} (sha256 {})",
+            library.path,
+            &library.sha256[..library.sha256.len().min(16)]
+        );
+    }
     s
 }
 

@@ -5,7 +5,6 @@ use super::args::RecipeInput;
 use super::report::{self, cannot_write, load_error, Outcome};
 use clap::{Args, Subcommand, ValueEnum};
 use hotm::output::atomic::write_atomic;
-use hotm::FsWorld;
 use std::path::PathBuf;
 
 /// Arguments of `hotm scan`.
@@ -60,7 +59,7 @@ pub fn scan(args: &ScanArgs, color: bool) -> Outcome {
 fn export(args: &ExportArgs, color: bool) -> Outcome {
     let overrides = args.input.overrides.parse()?;
     let compiled = hotm::compile_file(
-        &FsWorld::default(),
+        &super::world(),
         &args.input.file,
         &overrides,
         args.input.scene.as_deref(),

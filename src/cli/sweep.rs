@@ -22,7 +22,7 @@ use hotm::study::sweep::{
     CompiledCase, Criteria, LayerThicknessSource, RefusedCase, RunSettings, SweepError,
     SweepReport, KEYHOLE_DEPTH_TO_WIDTH,
 };
-use hotm::{Code, FsWorld};
+use hotm::Code;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -81,10 +81,10 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
     };
     let limit = args.memory.bytes()?;
     let run_limits = args.memory.run_limits()?;
-    let axes = resolve_axes(&FsWorld::default(), file, &overrides, &specs)
+    let axes = resolve_axes(&super::world(), file, &overrides, &specs)
         .map_err(|e| sweep_error(e, color))?;
     let compiled = compile_cases_with(
-        &FsWorld::default(),
+        &super::world(),
         file,
         args.input.scene.as_deref(),
         grid(&axes, &overrides),

@@ -375,6 +375,14 @@ fn compile_scene(
         time,
         outputs,
         reference: scene.reference.clone(),
+        libraries: recipe
+            .libraries
+            .iter()
+            .map(|l| crate::plan::LibraryFile {
+                path: l.path.clone(),
+                sha256: l.sha256.clone(),
+            })
+            .collect(),
         estimate,
     };
     // The checks every plan passes, compiled or read from JSON, before the kernel sees it,

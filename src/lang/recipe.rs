@@ -30,6 +30,16 @@ pub struct Recipe {
     pub scans: Vec<(Spanned<String>, ScanValue)>,
     /// Top-level `let`s of the main file, with their values in SI (for reports and `--set`).
     pub lets: Vec<LetValue>,
+    /// Every library file loaded for the recipe (not the recipe itself), in load order.
+    pub libraries: Vec<LibraryUse>,
+}
+
+/// A library file a recipe used: its resolved path (`stdlib:PATH` for the embedded standard
+/// library) and the SHA-256 of its text, in lower-case hex.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LibraryUse {
+    pub path: String,
+    pub sha256: String,
 }
 
 #[derive(Clone, Debug)]

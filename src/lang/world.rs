@@ -26,6 +26,11 @@ pub trait World {
     fn lib_path(&self) -> Vec<PathBuf> {
         Vec::new()
     }
+    /// The path a file is recorded under in a plan's provenance: absolute, links resolved,
+    /// where the world can tell; as given otherwise.
+    fn resolve(&self, path: &Path) -> PathBuf {
+        path.to_path_buf()
+    }
 }
 
 /// The real file system, the folders of the library path, and the embedded standard library.
@@ -44,6 +49,10 @@ impl FsWorld {
 impl World for FsWorld {
     fn lib_path(&self) -> Vec<PathBuf> {
         self.lib_path.clone()
+    }
+
+    fn resolve(&self, path: &Path) -> PathBuf {
+        std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
     }
 
     fn read(&self, path: &Path) -> std::io::Result<String> {

@@ -121,6 +121,10 @@ pub struct Summary {
     pub warnings: Vec<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mechanics: Option<MechanicsSummary>,
+    /// The library files of the plan (path and SHA-256), so a result names the exact
+    /// material data and scans that made it.
+    #[serde(default)]
+    pub libraries: Vec<crate::plan::LibraryFile>,
 }
 
 /// Largest finest spacing, in thermal layers `sqrt(kappa r / v)`, before the summary warns.
@@ -236,6 +240,7 @@ impl Summary {
                 .collect(),
             timings: results.timings,
             warnings: warnings(plan, simulation),
+            libraries: plan.libraries.clone(),
             mechanics: results.mechanics.as_ref().map(|m| MechanicsSummary {
                 max_surface_rise_m: m.max_surface_rise_m,
                 max_von_mises_pa: m.max_von_mises_pa,

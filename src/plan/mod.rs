@@ -42,8 +42,22 @@ pub struct Plan {
     pub outputs: Outputs,
     /// An analytic reference the results can be compared with, when the recipe names one.
     pub reference: Option<Reference>,
+    /// Every library file the recipe used (provenance: which material data and scans made
+    /// the results); empty for a plan written before libraries were recorded.
+    #[serde(default)]
+    pub libraries: Vec<LibraryFile>,
     /// Size and cost estimates made by the compiler (for `hotm plan` and memory refusal).
     pub estimate: Estimate,
+}
+
+/// A library file that went into a plan: where it was found and what it held.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LibraryFile {
+    /// The resolved path of the file, or `stdlib:PATH` for a file of the embedded standard
+    /// library (`stdlib:materials/in625.amr`).
+    pub path: String,
+    /// SHA-256 of the file's bytes, in lower-case hex.
+    pub sha256: String,
 }
 
 /// Geometry of the body.

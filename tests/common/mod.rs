@@ -134,6 +134,7 @@ pub fn eagar_tsai_plan(h_m: f64, travel_radii: f64) -> Plan {
             ..Default::default()
         },
         reference: Some(Reference::EagarTsai),
+        libraries: Vec::new(),
         estimate: Estimate::default(),
     }
 }

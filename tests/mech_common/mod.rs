@@ -133,6 +133,7 @@ pub fn box_plan(
         },
         outputs: Outputs::default(),
         reference: None,
+        libraries: Vec::new(),
         estimate: Estimate::default(),
     }
 }

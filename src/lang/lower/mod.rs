@@ -119,7 +119,8 @@ pub fn load_text(world: &dyn World, path: &Path, text: String, overrides: &[Over
     lowerer.collect_definitions();
     lowerer.merge_derived_materials();
     lowerer.apply_overrides(overrides);
-    let recipe = lowerer.lower_all();
+    let mut recipe = lowerer.lower_all();
+    recipe.libraries = lowerer.libraries();
     Loaded {
         sources: lowerer.sources,
         main,
@@ -268,6 +269,29 @@ impl<'w> Lowerer<'w> {
             present_keys: std::collections::HashSet::new(),
             import_failed: false,
         }
+    }
+
+    /// The library files loaded (every file but the main one and `--set` values), for the
+    /// plan's provenance.
+    fn libraries(&self) -> Vec<crate::lang::recipe::LibraryUse> {
+        use sha2::{Digest, Sha256};
+        let mut out = Vec::new();
+        for i in 0..self.files.len() {
+            let id = FileId(i as u32);
+            if id == self.main {
+                continue;
+            }
+            let file = self.sources.get(id);
+            let path = match &file.origin {
+                Origin::File(p) => self.world.resolve(p).display().to_string(),
+                Origin::Stdlib(p) => format!("stdlib:{p}"),
+                Origin::Text => continue,
+            };
+            let digest = Sha256::digest(file.text.as_bytes());
+            let sha256 = digest.iter().map(|b| format!("{b:02x}")).collect();
+            out.push(crate::lang::recipe::LibraryUse { path, sha256 });
+        }
+        out
     }
 
     fn error(&mut self, d: Diagnostic) {

@@ -103,6 +103,7 @@ fn good_plan() -> Plan {
             ..Outputs::default()
         },
         reference: None,
+        libraries: Vec::new(),
         estimate: Estimate::default(),
     }
 }
