@@ -33,7 +33,8 @@ fn files_under(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
 /// disk, so a content tree is tested before it is embedded).
 fn world() -> MemoryWorld {
     let root = root();
-    let mut world = MemoryWorld::new();
+    // The example library folder is on the library path, as `--lib` would put it.
+    let mut world = MemoryWorld::new().with_lib_dir("recipes/libraries/lab");
     let mut all = Vec::new();
     files_under(&root.join("recipes"), "amr", &mut all);
     files_under(&root.join("recipes"), "txt", &mut all);
