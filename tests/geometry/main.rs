@@ -11,6 +11,7 @@ mod compile;
 mod estimate_memory;
 mod estimate_vs_octree;
 mod extreme_values;
+mod library_scans;
 mod output_csv;
 mod output_vtu;
 mod picture;
