@@ -18,6 +18,7 @@ mod content;
 mod docs;
 mod fuzz;
 mod golden;
+mod libraries;
 mod limits;
 mod messages;
 mod plan_files;

@@ -113,7 +113,8 @@ scan lines(region, power, angle = 0 deg) = meander(region = region, hatch = hatc
                                                    speed = 1 m/s, power = power)
 material alloy = plain { boiling = 3000 K  solid { conductivity = 25 W/(m K) } }
 use base";
-    let other = "scan lines(region, power) = meander(region = region, hatch = 150 um, speed = 2 m/s,
+    let other =
+        "scan lines(region, power) = meander(region = region, hatch = 150 um, speed = 2 m/s,
                                            power = power)";
     let base = "material plain {
   solidus = 1500 K  liquidus = 1600 K  latent_heat = 2.5e5 J/kg
@@ -152,7 +153,10 @@ scene s {{
     let (by_hand, _) = plan_of(
         "meander(region = rect(1 mm, 1 mm), hatch = lab.hatch, speed = 1 m/s, power = 120 W)",
     );
-    assert_eq!(lab_plan.scan.segments, by_hand.expect("by hand").scan.segments);
+    assert_eq!(
+        lab_plan.scan.segments,
+        by_hand.expect("by hand").scan.segments
+    );
     assert_ne!(lab_plan.scan.segments, other_plan.scan.segments);
     // The bare name is defined by both libraries: refused, never one of them silently.
     let (none, found) = plan_of("lines(region = rect(1 mm, 1 mm), power = 120 W)");
