@@ -2,12 +2,14 @@
 //! standard library), evaluates `let`s and expressions with unit checks, reads every block
 //! against its list of keys, and collects every problem it finds instead of stopping.
 //!
-//! Names: `let`s are local to their file; materials and named scans are shared by all
-//! loaded files. `--set NAME=VALUE` replaces the expression of a top-level `let` of the main
+//! Names: a bare `let` is local to its file; materials and named scans are shared by all
+//! loaded files (a name two libraries define is ambiguous bare); everything a used file
+//! defines is also reached as `library.name` (`namespaces`). `--set NAME=VALUE` replaces the expression of a top-level `let` of the main
 //! file before anything is evaluated, so its units are checked like source text.
 //!
 //! One `Lowerer` carries the state of a load; its methods live one job per file:
-//! `imports` (files and `use`), `definitions` (the top-level pass and `--set`), `evaluation`
+//! `imports` (files and `use`), `definitions` (the top-level pass and `--set`), `namespaces`
+//! (library names), `scan_definitions` (parameterised scans), `materials_derived`, `evaluation`
 //! (expressions and names), `expectations` (a value of the expected kind, or a report),
 //! `blocks` (keys of `key = value` blocks), `materials`, and the scene's parts (`scenes`,
 //! `domain`, `laser`, `boundaries`, `physics`, `outputs`). Built-in functions are the table
