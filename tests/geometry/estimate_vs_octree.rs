@@ -10,6 +10,13 @@ use hotm::FsWorld;
 /// is compared with the `output { ... }` line left out (the estimate does not read outputs).
 const COMPARED_WITHOUT_OUTPUTS: &[&str] = &["recipes/stress/coarse-spacing.amr"];
 
+/// The files of `recipes/` through the example library folder on the library path, as
+/// `hotm --lib recipes/libraries/lab` reads them.
+fn world() -> FsWorld {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    FsWorld::with_lib_path(vec![root.join("recipes/libraries/lab")])
+}
+
 /// The compiled plan of `path`, or of its text without the `output` line when `recipe` is in
 /// `COMPARED_WITHOUT_OUTPUTS`; the diagnostics rendered when it does not compile.
 fn compile(path: &std::path::Path, recipe: &str) -> Result<hotm::Plan, String> {
@@ -21,7 +28,7 @@ fn compile(path: &std::path::Path, recipe: &str) -> Result<hotm::Plan, String> {
             .map(|l| format!("{l}\n"))
             .collect();
         assert_ne!(without.len(), text.len(), "{recipe}: no output line");
-        let loaded = hotm::load_text(&FsWorld::default(), path, &without, &[]);
+        let loaded = hotm::load_text(&world(), path, &without, &[]);
         let (plan, found) = hotm::compile(&loaded, None);
         let mut diagnostics = loaded.diagnostics;
         diagnostics.extend(found);
@@ -31,11 +38,18 @@ fn compile(path: &std::path::Path, recipe: &str) -> Result<hotm::Plan, String> {
             diagnostics,
         }
     } else {
-        hotm::compile_file(&FsWorld::default(), path, &[], None).map_err(|e| e.to_string())?
+        hotm::compile_file(&world(), path, &[], None).map_err(|e| e.to_string())?
     };
     compiled
         .plan
         .ok_or_else(|| hotm::render(&compiled.diagnostics, &compiled.sources, false))
+}
+
+fn has_scene(path: &std::path::Path) -> bool {
+    std::fs::read_to_string(path)
+        .unwrap_or_default()
+        .lines()
+        .any(|l| l.starts_with("scene "))
 }
 
 #[test]
@@ -49,7 +63,8 @@ fn compiler_estimate_is_close_to_the_octree_count() {
             let path = entry.expect("a directory entry").path();
             if path.is_dir() {
                 folders.push(path);
-            } else if path.extension().is_some_and(|e| e == "amr") {
+            } else if path.extension().is_some_and(|e| e == "amr") && has_scene(&path) {
+                // A library file (no scene) has nothing to estimate.
                 recipes.push(path);
             }
         }
