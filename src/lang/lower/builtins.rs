@@ -1,7 +1,7 @@
 //! The built-in functions as data: one entry per built-in with its name, what it makes, its
 //! parameters (expected kind, required or not), how many it takes unnamed, a one-line doc and
 //! the function that lowers a call. A new scan strategy or output is one entry here plus its
-//! lowering function; `hotm stdlib`, did-you-mean and the docs read the same entries.
+//! lowering function; `hotm lib`, did-you-mean and the docs read the same entries.
 //!
 //! Argument matching (unknown, surplus, duplicate and missing arguments) and every typed read
 //! of an argument take the parameter list and kinds from here (`calls.rs`, `arguments.rs`).
