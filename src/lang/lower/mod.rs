@@ -235,6 +235,9 @@ struct Lowerer<'w> {
     frames: Vec<Frame>,
     /// Parameterised scans being evaluated (their index), to refuse recursion.
     calling: Vec<usize>,
+    /// Calls of parameterised scans evaluated so far (each is evaluated afresh), held to
+    /// `scan_definitions::MAX_SCAN_CALLS` so nested calls cannot multiply without bound.
+    scan_calls: usize,
     /// Value of `scan_end` (s) while evaluating `until`.
     scan_end: Option<f64>,
     depth: u32,
@@ -266,6 +269,7 @@ impl<'w> Lowerer<'w> {
             ambiguous: HashMap::new(),
             frames: Vec::new(),
             calling: Vec::new(),
+            scan_calls: 0,
             scan_end: None,
             depth: 0,
             present_keys: std::collections::HashSet::new(),

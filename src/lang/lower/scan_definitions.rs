@@ -12,6 +12,11 @@ use crate::lang::value::{SpannedValue, Value};
 use std::collections::HashMap;
 use std::mem::discriminant;
 
+/// Most calls of parameterised scans in one load. Each call evaluates its body afresh, so a
+/// scan calling another twice, nested 20 deep, would be a million evaluations; a recipe calls
+/// a library's scans a handful of times.
+pub(super) const MAX_SCAN_CALLS: usize = 10_000;
+
 impl<'w> Lowerer<'w> {
     /// A named scan written without a call: a plain one, or a parameterised one with every
     /// argument left at its default.
@@ -107,6 +112,25 @@ impl<'w> Lowerer<'w> {
                 .with_label(def_name.span, "defined here")
                 .with_help("a scan cannot use itself, directly or through other scans"),
             );
+            return None;
+        }
+        self.scan_calls += 1;
+        if self.scan_calls > MAX_SCAN_CALLS {
+            if self.scan_calls == MAX_SCAN_CALLS + 1 {
+                self.error(
+                    Diagnostic::error(
+                        Code::ScanExpansion,
+                        format!(
+                            "more than {MAX_SCAN_CALLS} calls of parameterised scans in one recipe"
+                        ),
+                        function.span,
+                        "this call is over the limit",
+                    )
+                    .with_help(
+                        "scans calling other scans several times multiply: define the repeated part once with `scan NAME = ...` and name it",
+                    ),
+                );
+            }
             return None;
         }
         let names: Vec<&str> = params.iter().map(|p| p.name.name.as_str()).collect();
