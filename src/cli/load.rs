@@ -6,7 +6,7 @@ use super::args::RecipeInput;
 use super::report::{self, cannot_read, load_error, Failed, Problem};
 use hotm::compile::{check_limits, estimate, Limits};
 use hotm::plan::Plan;
-use hotm::{Code, FsWorld, Override};
+use hotm::{Code, Override};
 
 /// The plan of `input` (its overrides already parsed), or the failure reported.
 /// `limits`: the step and disk limits (`SizeLimits::run_limits`), applied to a plan file's
@@ -47,9 +47,14 @@ pub fn load_plan(
         }
         return Ok(plan);
     }
-    let compiled =
-        hotm::compile_file_with(&FsWorld, file, overrides, input.scene.as_deref(), limits)
-            .map_err(|e| load_error(&e).report())?;
+    let compiled = hotm::compile_file_with(
+        &super::world(),
+        file,
+        overrides,
+        input.scene.as_deref(),
+        limits,
+    )
+    .map_err(|e| load_error(&e).report())?;
     report::print_diagnostics(&compiled.diagnostics, &compiled.sources, color);
     compiled
         .plan

@@ -23,7 +23,7 @@ use hotm::study::sweep::{
     CompiledCase, Criteria, LayerThicknessSource, RefusedCase, RunSettings, SweepError,
     SweepReport, KEYHOLE_DEPTH_TO_WIDTH,
 };
-use hotm::{Code, FsWorld};
+use hotm::Code;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -82,10 +82,10 @@ pub fn sweep(args: &SweepArgs, color: bool) -> Outcome {
     };
     let limit = args.memory.bytes()?;
     let run_limits = args.memory.run_limits()?;
-    let axes =
-        resolve_axes(&FsWorld, file, &overrides, &specs).map_err(|e| sweep_error(e, color))?;
+    let axes = resolve_axes(&super::world(), file, &overrides, &specs)
+        .map_err(|e| sweep_error(e, color))?;
     let compiled = compile_cases_with(
-        &FsWorld,
+        &super::world(),
         file,
         args.input.scene.as_deref(),
         grid(&axes, &overrides),

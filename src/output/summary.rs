@@ -158,6 +158,10 @@ pub struct Summary {
     /// segment or a boiling point).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub regime: Option<RegimeEstimate>,
+    /// The library files of the plan (path and SHA-256), so a result names the exact
+    /// material data and scans that made it.
+    #[serde(default)]
+    pub libraries: Vec<crate::plan::LibraryFile>,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -294,6 +298,7 @@ impl Summary {
                 .collect(),
             timings: results.timings,
             warnings: warnings(plan, simulation),
+            libraries: plan.libraries.clone(),
             mechanics: results.mechanics.as_ref().map(|m| MechanicsSummary {
                 max_surface_rise_m: m.max_surface_rise_m,
                 max_von_mises_pa: m.max_von_mises_pa,

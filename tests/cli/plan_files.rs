@@ -7,8 +7,13 @@ use serde_json::{json, Value};
 use std::process::Command;
 
 fn compiled_plan() -> Value {
-    let compiled = hotm::compile_file(&hotm::FsWorld, "recipes/verify/eagar-tsai.amr", &[], None)
-        .expect("the recipe reads");
+    let compiled = hotm::compile_file(
+        &hotm::FsWorld::default(),
+        "recipes/verify/eagar-tsai.amr",
+        &[],
+        None,
+    )
+    .expect("the recipe reads");
     let plan = compiled.plan.expect("the recipe compiles");
     serde_json::to_value(&plan).expect("a plan is JSON")
 }
@@ -227,7 +232,8 @@ fn a_plan_file_reads_back_bit_for_bit() {
         "recipes/amb2018-02/case-a.amr",
         "recipes/examples/island.amr",
     ] {
-        let compiled = hotm::compile_file(&hotm::FsWorld, recipe, &[], None).expect("reads");
+        let compiled =
+            hotm::compile_file(&hotm::FsWorld::default(), recipe, &[], None).expect("reads");
         let plan = compiled.plan.expect("compiles");
         let text = serde_json::to_string_pretty(&plan).expect("a plan is JSON");
         let back: hotm::Plan = serde_json::from_str(&text).expect("reads back");

@@ -401,7 +401,7 @@ fn hatching_compiles_end_to_end() {
 #[test]
 fn evaporation_auto_rule_turns_on_where_boiling_is_reachable() {
     let compiled = |path: &str, overrides: &[Override]| {
-        hotm::compile_file(&hotm::FsWorld, path, overrides, None)
+        hotm::compile_file(&hotm::FsWorld::default(), path, overrides, None)
             .unwrap()
             .plan
             .unwrap()

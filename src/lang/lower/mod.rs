@@ -2,12 +2,14 @@
 //! standard library), evaluates `let`s and expressions with unit checks, reads every block
 //! against its list of keys, and collects every problem it finds instead of stopping.
 //!
-//! Names: `let`s are local to their file; materials and named scans are shared by all
-//! loaded files. `--set NAME=VALUE` replaces the expression of a top-level `let` of the main
+//! Names: a bare `let` is local to its file; materials and named scans are shared by all
+//! loaded files (a name two libraries define is ambiguous bare); everything a used file
+//! defines is also reached as `library.name` (`namespaces`). `--set NAME=VALUE` replaces the expression of a top-level `let` of the main
 //! file before anything is evaluated, so its units are checked like source text.
 //!
 //! One `Lowerer` carries the state of a load; its methods live one job per file:
-//! `imports` (files and `use`), `definitions` (the top-level pass and `--set`), `evaluation`
+//! `imports` (files and `use`), `definitions` (the top-level pass and `--set`), `namespaces`
+//! (library names), `scan_definitions` (parameterised scans), `materials_derived`, `evaluation`
 //! (expressions and names), `expectations` (a value of the expected kind, or a report),
 //! `blocks` (keys of `key = value` blocks), `materials`, and the scene's parts (`scenes`,
 //! `domain`, `laser`, `boundaries`, `physics`, `outputs`). Built-in functions are the table
@@ -40,9 +42,12 @@ mod hatches;
 mod imports;
 mod laser;
 mod materials;
+mod materials_derived;
+mod namespaces;
 mod outputs;
 mod paths;
 mod physics;
+mod scan_definitions;
 mod scenes;
 mod shapes;
 
@@ -114,8 +119,10 @@ pub fn load_text(world: &dyn World, path: &Path, text: String, overrides: &[Over
     );
     lowerer.main = main;
     lowerer.collect_definitions();
+    lowerer.merge_derived_materials();
     lowerer.apply_overrides(overrides);
-    let recipe = lowerer.lower_all();
+    let mut recipe = lowerer.lower_all();
+    recipe.libraries = lowerer.libraries();
     Loaded {
         sources: lowerer.sources,
         main,
@@ -173,14 +180,29 @@ struct LetSlot {
 struct MaterialDef {
     name: Ident,
     scope: FileId,
+    /// The body as written.
     body: Rc<Block>,
+    /// `material NAME = BASE { ... }`: the material it is derived from.
+    base: Option<Ident>,
+    /// The body with the base's entries merged in (`materials_derived.rs`); the written body
+    /// for a material without a base. Every entry's expressions keep their own file's spans.
+    merged: Option<Rc<Block>>,
 }
 
 struct ScanDef {
     name: Ident,
     scope: FileId,
+    /// `scan NAME(params) = ...`: its parameters; None for a scan without parentheses.
+    params: Option<Rc<Vec<syntax::Param>>>,
     expr: Rc<Expr>,
     state: SlotState,
+}
+
+/// The arguments of a parameterised scan while its body is evaluated: names visible only in
+/// the body (`scope` is the file the body is written in).
+struct Frame {
+    scope: FileId,
+    values: HashMap<String, SpannedValue>,
 }
 
 /// Deepest evaluation nesting (operators plus names referring to names), a guard against
@@ -202,6 +224,20 @@ struct Lowerer<'w> {
     material_index: HashMap<String, usize>,
     scans: Vec<ScanDef>,
     scan_index: HashMap<String, usize>,
+    /// Materials and scans by the file that defines them, for `library.name`.
+    material_by_file: HashMap<(FileId, String), usize>,
+    scan_by_file: HashMap<(FileId, String), usize>,
+    /// Library names (the file name of a `use` path without `.amr`) and their files.
+    namespaces: HashMap<String, FileId>,
+    /// Material and scan names that several used libraries define: each definition's name.
+    ambiguous: HashMap<String, Vec<Ident>>,
+    /// Arguments of the parameterised scans being evaluated, innermost last.
+    frames: Vec<Frame>,
+    /// Parameterised scans being evaluated (their index), to refuse recursion.
+    calling: Vec<usize>,
+    /// Calls of parameterised scans evaluated so far (each is evaluated afresh), held to
+    /// `scan_definitions::MAX_SCAN_CALLS` so nested calls cannot multiply without bound.
+    scan_calls: usize,
     /// Value of `scan_end` (s) while evaluating `until`.
     scan_end: Option<f64>,
     depth: u32,
@@ -227,11 +263,41 @@ impl<'w> Lowerer<'w> {
             material_index: HashMap::new(),
             scans: Vec::new(),
             scan_index: HashMap::new(),
+            material_by_file: HashMap::new(),
+            scan_by_file: HashMap::new(),
+            namespaces: HashMap::new(),
+            ambiguous: HashMap::new(),
+            frames: Vec::new(),
+            calling: Vec::new(),
+            scan_calls: 0,
             scan_end: None,
             depth: 0,
             present_keys: std::collections::HashSet::new(),
             import_failed: false,
         }
+    }
+
+    /// The library files loaded (every file but the main one and `--set` values), for the
+    /// plan's provenance.
+    fn libraries(&self) -> Vec<crate::lang::recipe::LibraryUse> {
+        use sha2::{Digest, Sha256};
+        let mut out = Vec::new();
+        for i in 0..self.files.len() {
+            let id = FileId(i as u32);
+            if id == self.main {
+                continue;
+            }
+            let file = self.sources.get(id);
+            let path = match &file.origin {
+                Origin::File(p) => self.world.resolve(p).display().to_string(),
+                Origin::Stdlib(p) => format!("stdlib:{p}"),
+                Origin::Text => continue,
+            };
+            let digest = Sha256::digest(file.text.as_bytes());
+            let sha256 = digest.iter().map(|b| format!("{b:02x}")).collect();
+            out.push(crate::lang::recipe::LibraryUse { path, sha256 });
+        }
+        out
     }
 
     fn error(&mut self, d: Diagnostic) {

@@ -251,7 +251,9 @@ fn describe_expected(rules: &[Rule]) -> String {
             Rule::kw_use | Rule::kw_let | Rule::kw_material | Rule::kw_scan | Rule::kw_scene => {
                 "`use`, `let`, `material`, `scan` or `scene`"
             }
-            Rule::ident => "a name",
+            Rule::ident | Rule::dotted => "a name",
+            Rule::params | Rule::param => "a parameter",
+            Rule::material_base => "`=` and a material",
             Rule::use_path | Rule::path_part => "a library path such as `materials/in625`",
             Rule::block => "`{`",
             Rule::assign | Rule::sub_block | Rule::bare_entry => "an entry",
