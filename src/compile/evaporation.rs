@@ -107,7 +107,7 @@ pub(super) fn decide(
                 .left_out
                 .push(left_out("no laser-on segment heats the body".into())),
             Some((t, onset)) if t < onset => plan.physics.left_out.push(left_out(format!(
-                "the surface peak estimate, {t:.0} K, stays below {}, {onset:.0} K, so the scene stays clear of boiling (`physics {{ evaporation = on }}` turns it on)",
+                "the surface peak estimate, {t:.0} K, stays below the onset {onset:.0} K ({}), so the scene stays clear of boiling (`physics {{ evaporation = on }}` turns it on)",
                 onset_words(plan)
             ))),
             Some((t, _)) if !missing.is_empty() => {
@@ -152,7 +152,7 @@ pub fn evaporation_reason(plan: &Plan) -> Option<String> {
     }
     Some(match estimate_and_onset(plan) {
         Some((t, onset)) if t >= onset => format!(
-            "the surface peak estimate, {t:.0} K, reaches {}, {onset:.0} K, so the scene can reach boiling (runs without evaporation peak 1.2-1.4 times the estimate)",
+            "the surface peak estimate, {t:.0} K, reaches the onset {onset:.0} K ({}), so the scene can reach boiling (runs without evaporation peak 1.2-1.4 times the estimate)",
             onset_words(plan)
         ),
         _ if asks_recoil_pressure(plan) => {
