@@ -2,7 +2,7 @@
 //! upper count of the segments it expands to.
 
 use crate::lang::recipe::{MoveValue, ScanValue};
-use crate::scan::{Hatch, Move, Path, Region, ScanSpec, Strategy};
+use crate::scan::{Hatch, Move, Path, PowerIn, Region, ScanSpec, Strategy};
 
 /// The recipe's scan as a `scan::ScanSpec`, powers defaulting to `laser_power_w`.
 pub fn scan_spec(scan: &ScanValue, laser_power_w: f64) -> ScanSpec {
@@ -61,7 +61,16 @@ pub fn scan_spec(scan: &ScanValue, laser_power_w: f64) -> ScanSpec {
         ScanValue::Sequence(parts, _) => {
             ScanSpec::Sequence(parts.iter().map(|p| scan_spec(p, laser_power_w)).collect())
         }
-        ScanValue::Segments(segments, _) => ScanSpec::Segments(segments.clone()),
+        ScanValue::Segments(segments, PowerIn::Watts, _) => ScanSpec::Segments(segments.clone()),
+        ScanValue::Segments(segments, PowerIn::FractionOfLaser, _) => ScanSpec::Segments(
+            segments
+                .iter()
+                .map(|s| crate::plan::Segment {
+                    power_w: s.power_w * laser_power_w,
+                    ..s.clone()
+                })
+                .collect(),
+        ),
     }
 }
 

@@ -69,6 +69,9 @@ pub enum Code {
     ScanOutsideDomain,
     /// A hatching of several layers: no material is added between them (no powder model).
     LayersAddNoMaterial,
+    /// An imported scan file whose powers, speeds or laser-on time are outside what laser
+    /// powder-bed fusion uses (a unit or dialect read wrong, most likely).
+    ImplausibleScanFile,
     // Runs, files and the command line: reported by the `hotm` program, never found in a
     // recipe's text, so they are in `RUNTIME`, not `ALL`.
     /// A command line that does not apply (`--set` on a plan file).
@@ -145,6 +148,7 @@ impl Code {
         Code::CoarseResolution,
         Code::ScanOutsideDomain,
         Code::LayersAddNoMaterial,
+        Code::ImplausibleScanFile,
     ];
 
     /// The codes of runs, files and the command line.
@@ -215,6 +219,7 @@ impl Code {
             Code::CoarseResolution => "amr::coarse_resolution",
             Code::ScanOutsideDomain => "amr::scan_outside_domain",
             Code::LayersAddNoMaterial => "amr::layers_add_no_material",
+            Code::ImplausibleScanFile => "amr::implausible_scan_file",
             Code::Usage => "cli::usage",
             Code::FlagValue => "cli::value",
             Code::ReadFile => "io::read",

@@ -111,8 +111,9 @@ pub enum ScanValue {
     },
     Hatch(Box<HatchValue>),
     Sequence(Vec<ScanValue>, Span),
-    /// Segments read from an ORNL event file (times from 0; shifted when expanded).
-    Segments(Vec<crate::plan::Segment>, Span),
+    /// Segments read from a scan file (times from 0; shifted when expanded), their `power_w`
+    /// in W or as fractions of the laser's power (made W by the compiler).
+    Segments(Vec<crate::plan::Segment>, crate::scan::PowerIn, Span),
 }
 
 impl ScanValue {
@@ -121,7 +122,7 @@ impl ScanValue {
             ScanValue::Path { span, .. } => *span,
             ScanValue::Hatch(h) => h.span,
             ScanValue::Sequence(_, span) => *span,
-            ScanValue::Segments(_, span) => *span,
+            ScanValue::Segments(_, _, span) => *span,
         }
     }
 }

@@ -21,16 +21,20 @@
 //!   before any vector is made; the limit is [`MAX_SEGMENTS`].
 //!
 //! Files: `region` (polygon geometry), `hatch` (clipping a region by parallel lines),
-//! `strategy` (the vectors of one layer), `ornl` (the event file format); this file holds the
+//! `strategy` (the vectors of one layer), `ornl` (the ORNL/AdditiveFOAM event file and
+//! 3DThesis's path file, which shares its columns), `adamantine` (adamantine's segment file);
+//! this file holds the
 //! types and the expansion into timed segments (jumps, dwells, layers).
 
+pub mod adamantine;
 mod hatch;
 pub mod ornl;
 mod region;
 pub use region::{distance_to_segment, self_crossing};
 pub mod strategy;
 
-pub use ornl::{read_ornl, write_ornl, OrnlError};
+pub use adamantine::read_adamantine_segments;
+pub use ornl::{read_events, read_ornl, write_ornl, EventRules, OrnlError};
 pub use strategy::{layer_angle_rad, layer_vectors, HatchVector};
 
 use crate::plan::Segment;
@@ -133,6 +137,54 @@ pub struct Hatch {
 pub enum LengthUnit {
     Metre,
     Millimetre,
+}
+
+/// What the power column of an imported scan file holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PowerIn {
+    /// Watts (the ORNL/AdditiveFOAM event file).
+    Watts,
+    /// A fraction of the laser's power (3DThesis's `Pmod`, adamantine's power modifier).
+    FractionOfLaser,
+}
+
+/// The scan file formats hotm reads, by the code that defines them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScanFileFormat {
+    /// The ORNL event file of AdditiveFOAM: lengths in the stated unit, speeds in that unit
+    /// per second, power in W.
+    AdditiveFoam,
+    /// 3DThesis's path file: mm, m/s, power as a fraction (`Pmod`).
+    Thesis3d,
+    /// adamantine's `segment` file: a count header, the stated length unit (SI by default),
+    /// speeds in that unit per second, power as a fraction.
+    AdamantineSegment,
+}
+
+impl ScanFileFormat {
+    /// What the power column holds.
+    pub fn power(self) -> PowerIn {
+        match self {
+            ScanFileFormat::AdditiveFoam => PowerIn::Watts,
+            ScanFileFormat::Thesis3d | ScanFileFormat::AdamantineSegment => {
+                PowerIn::FractionOfLaser
+            }
+        }
+    }
+}
+
+/// Read a scan file of `format` into segments from t = 0 s (`unit` is ignored by 3DThesis's
+/// format, which is always mm); powers as [`ScanFileFormat::power`] says.
+pub fn read_scan_file(
+    text: &str,
+    format: ScanFileFormat,
+    unit: LengthUnit,
+) -> Result<Vec<Segment>, OrnlError> {
+    match format {
+        ScanFileFormat::AdditiveFoam => read_ornl(text, unit),
+        ScanFileFormat::Thesis3d => read_events(text, &EventRules::thesis3d()),
+        ScanFileFormat::AdamantineSegment => read_adamantine_segments(text, unit),
+    }
 }
 
 /// A scan specification; a sequence runs its parts one after another (with a laser-off jump

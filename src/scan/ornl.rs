@@ -25,7 +25,7 @@
 use crate::plan::bounds::{coordinate_problem, power_problem, speed_problem, time_problem};
 use crate::plan::Segment;
 
-use super::LengthUnit;
+use super::{LengthUnit, PowerIn};
 
 /// A line of an event file that cannot be read.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -53,20 +53,86 @@ impl LengthUnit {
     }
 }
 
+/// How the columns of an event file are read: the ORNL/AdditiveFOAM event file and 3DThesis's
+/// path file share `mode x y z power parameter` and differ only here.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventRules {
+    /// Metres per file unit of length.
+    pub metres_per_length: f64,
+    /// Metres per second per file unit of speed.
+    pub m_per_s_per_speed: f64,
+    /// The power column in W, or as a fraction of the laser's power (3DThesis's `Pmod`).
+    pub power: PowerIn,
+    /// The first line is a header whatever it holds (3DThesis skips it unread); otherwise
+    /// header lines are recognised by their first field not being a number.
+    pub first_line_is_header: bool,
+    /// The length unit, for messages.
+    pub length_name: &'static str,
+    /// The speed unit, for messages.
+    pub speed_name: &'static str,
+}
+
+impl EventRules {
+    /// An ORNL/AdditiveFOAM event file in `unit`: speeds in `unit` per second, powers in W.
+    pub fn ornl(unit: LengthUnit) -> EventRules {
+        EventRules {
+            metres_per_length: unit.metres(),
+            m_per_s_per_speed: unit.metres(),
+            power: PowerIn::Watts,
+            first_line_is_header: false,
+            length_name: unit.suffix(),
+            speed_name: match unit {
+                LengthUnit::Metre => "m/s",
+                LengthUnit::Millimetre => "mm/s",
+            },
+        }
+    }
+
+    /// A 3DThesis path file: `Mode X(mm) Y(mm) Z(mm) Pmod Vel(m/s)|Time(s)`. 3DThesis's
+    /// `Init::FileRead_Path` skips the first line, multiplies coordinates by 1e-3 (mm, hard
+    /// coded) and takes a line's time as its length in m over the speed column, so speeds are
+    /// m/s; `Pmod` scales the beam's power.
+    pub fn thesis3d() -> EventRules {
+        EventRules {
+            metres_per_length: 1e-3,
+            m_per_s_per_speed: 1.0,
+            power: PowerIn::FractionOfLaser,
+            first_line_is_header: true,
+            length_name: "mm",
+            speed_name: "m/s",
+        }
+    }
+}
+
 /// Read an event file whose lengths are in `unit` into segments starting at t = 0 s.
 pub fn read_ornl(text: &str, unit: LengthUnit) -> Result<Vec<Segment>, OrnlError> {
-    let scale = unit.metres();
+    read_events(text, &EventRules::ornl(unit))
+}
+
+/// Read an event file by `rules` into segments starting at t = 0 s. With
+/// [`PowerIn::FractionOfLaser`] the segments' `power_w` hold the fractions.
+pub fn read_events(text: &str, rules: &EventRules) -> Result<Vec<Segment>, OrnlError> {
+    let scale = rules.metres_per_length;
     let mut out: Vec<Segment> = Vec::new();
     let mut position: Option<[f64; 3]> = None;
     let mut time_s = 0.0;
     let mut seen_event = false;
     for (index, raw) in text.lines().enumerate() {
         let line = index + 1;
+        let error = |message: String| OrnlError { line, message };
+        if rules.first_line_is_header && index == 0 {
+            let fields: Vec<&str> = raw.split_whitespace().collect();
+            if fields.len() >= 6 && fields.iter().all(|f| f.parse::<f64>().is_ok()) {
+                return Err(error(
+                    "the first line is an event, but this format's first line is a header, which 3DThesis skips unread: add a header line such as `Mode X(mm) Y(mm) Z(mm) Pmod Vel(m/s)`".into(),
+                ));
+            }
+            continue;
+        }
         let content = raw.split('#').next().unwrap_or("").trim();
         if content.is_empty() {
             continue;
         }
-        let error = |message: String| OrnlError { line, message };
         let fields: Vec<&str> = if content.contains(',') {
             let fields: Vec<&str> = content.split(',').map(str::trim).collect();
             if let Some(mixed) = fields.iter().find(|f| f.contains(char::is_whitespace)) {
@@ -106,16 +172,24 @@ pub fn read_ornl(text: &str, unit: LengthUnit) -> Result<Vec<Segment>, OrnlError
         if let Some(problem) = point.iter().find_map(|&c| coordinate_problem(c)) {
             return Err(error(format!(
                 "a coordinate is out of range: {problem} (the file is read in {}; is that its unit?)",
-                unit.suffix()
+                rules.length_name
             )));
         }
         if power_w < 0.0 {
-            return Err(error(format!(
-                "power is {power_w} W; it must not be negative"
-            )));
+            return Err(error(match rules.power {
+                PowerIn::Watts => format!("power is {power_w} W; it must not be negative"),
+                PowerIn::FractionOfLaser => {
+                    format!("the power fraction is {power_w}; it must not be negative")
+                }
+            }));
         }
         if let Some(problem) = power_problem(power_w) {
             return Err(error(format!("the power is out of range: {problem}")));
+        }
+        if rules.power == PowerIn::FractionOfLaser && power_w > 1.0 {
+            return Err(error(format!(
+                "the power fraction is {power_w}, above 1: hotm's laser `power` is the most the beam delivers, so set it to the path's highest power and write the fractions of that"
+            )));
         }
         let from = position.unwrap_or([0.0; 3]);
         let mut push = |from: [f64; 3], to: [f64; 3], duration_s: f64, power_w: f64| {
@@ -136,11 +210,11 @@ pub fn read_ornl(text: &str, unit: LengthUnit) -> Result<Vec<Segment>, OrnlError
                     "a line (mode 0) needs a positive speed, found {parameter}"
                 )));
             }
-            let speed_m_per_s = parameter * scale;
+            let speed_m_per_s = parameter * rules.m_per_s_per_speed;
             if let Some(problem) = speed_problem(speed_m_per_s) {
                 return Err(error(format!(
-                    "the speed is out of range: {problem} (speeds are in the file's length unit per second, {}/s here)",
-                    unit.suffix()
+                    "the speed is out of range: {problem} (speeds are read in {} in this format)",
+                    rules.speed_name
                 )));
             }
             push(from, point, distance(from, point) / speed_m_per_s, power_w);

@@ -16,7 +16,7 @@ mod scans;
 use super::recipe::*;
 use crate::diagnostic::{Code, Diagnostic, Span};
 use materials::check_material;
-use scans::{check_scan, check_scan_in_domain, warn_layers};
+use scans::{check_scan, check_scan_in_domain, warn_implausible_import, warn_layers};
 
 /// Run every check on the recipe.
 pub fn check(recipe: &Recipe) -> Vec<Diagnostic> {
@@ -203,6 +203,7 @@ pub fn check_scene_parts(p: &SceneParts, out: &mut Vec<Diagnostic>) {
     if let Some(scan) = p.scan {
         check_scan(scan, out);
         warn_layers(scan, out);
+        warn_implausible_import(scan, p.laser.map(|l| l.power_w.value), out);
         if let Some(d) = p.domain {
             check_scan_in_domain(scan, d, out);
         }

@@ -241,11 +241,134 @@ fn collect_points(scan: &ScanValue, points: &mut Vec<([f64; 3], Span)>) {
                 collect_points(p, points);
             }
         }
-        ScanValue::Segments(segments, span) => {
+        ScanValue::Segments(segments, _, span) => {
             for s in segments {
                 points.push((s.from, *span));
                 points.push((s.to, *span));
             }
         }
     }
+}
+
+/// Laser-on powers below this are implausible for laser powder-bed fusion, W: machines melt
+/// metal powder with 20 W (fine-spot micro machines) to 1 kW per beam; a few W is what a
+/// power fraction (3DThesis's `Pmod`, adamantine's modifier) read as watts gives.
+pub const PLAUSIBLE_POWER_MIN_W: f64 = 10.0;
+/// Laser-on powers above this are implausible, W: twice the highest single-beam power of
+/// production machines (1 kW), so high-power studies pass.
+pub const PLAUSIBLE_POWER_MAX_W: f64 = 2000.0;
+/// Laser-on speeds below this are implausible, m/s: powder-bed fusion scans at 0.1 m/s to
+/// 3 m/s, ten times above this; a speed in m/s read as mm/s (3DThesis's 1 m/s read by the
+/// AdditiveFOAM rules in a millimetre file) is 1000 times too slow and falls below it.
+pub const PLAUSIBLE_SPEED_MIN_M_PER_S: f64 = 10e-3;
+/// Laser-on speeds above this are implausible, m/s: galvanometer scanners mark at up to a
+/// few m/s; 10 m/s leaves room for fast contouring.
+pub const PLAUSIBLE_SPEED_MAX_M_PER_S: f64 = 10.0;
+/// The slowest areal rate at which a beam covers a region, m^2/s: a 20 um hatch at 0.1 m/s,
+/// both at the low ends of powder-bed fusion (a typical 100 um at 1 m/s is 50 times faster).
+pub const PLAUSIBLE_AREA_RATE_MIN_M2_PER_S: f64 = 20e-6 * 0.1;
+/// Margin added to each side of the laser-on bounding box before its area is taken, m: a
+/// single track has no width of its own.
+pub const PLAUSIBLE_BOX_MARGIN_M: f64 = 0.1e-3;
+
+/// Warn when a scene's imported scan file asks for laser-on powers, speeds or a laser-on time
+/// that laser powder-bed fusion does not use: a unit or dialect read wrong (3DThesis's power
+/// fractions read as watts, mm/s read as m/s) still makes a valid path, so nothing else would
+/// say so. Powers given as fractions are of `laser_power_w`; without a laser only the speeds
+/// and the time are looked at.
+pub(super) fn warn_implausible_import(
+    scan: &ScanValue,
+    laser_power_w: Option<f64>,
+    out: &mut Vec<Diagnostic>,
+) {
+    match scan {
+        ScanValue::Sequence(parts, _) => {
+            for p in parts {
+                warn_implausible_import(p, laser_power_w, out);
+            }
+        }
+        ScanValue::Segments(segments, power_in, span) => {
+            let power_scale = match power_in {
+                crate::scan::PowerIn::Watts => Some(1.0),
+                crate::scan::PowerIn::FractionOfLaser => laser_power_w,
+            };
+            let on = || segments.iter().filter(|s| s.laser_on && s.power_w > 0.0);
+            let mut warn = |message: String, label: String, help: &str| {
+                out.push(
+                    Diagnostic::warning(Code::ImplausibleScanFile, message, *span, label)
+                        .with_help(help.to_string()),
+                )
+            };
+            if let Some(scale) = power_scale {
+                let (lo, hi) = on().fold((f64::INFINITY, 0.0_f64), |(lo, hi), s| {
+                    (lo.min(s.power_w * scale), hi.max(s.power_w * scale))
+                });
+                if lo < PLAUSIBLE_POWER_MIN_W || hi > PLAUSIBLE_POWER_MAX_W {
+                    let bad = if lo < PLAUSIBLE_POWER_MIN_W { lo } else { hi };
+                    warn(
+                        format!("the imported path's laser-on power of {} W is implausible for powder-bed fusion", fmt(bad)),
+                        format!("laser-on powers {} W to {} W", fmt(lo), fmt(hi)),
+                        "powder-bed fusion melts with 10 W to 2 kW: check the file's format (3DThesis and adamantine give the power as a fraction of the laser's, `format = thesis3d` or `format = adamantine`)",
+                    );
+                }
+            }
+            let speeds = on()
+                .filter(|s| s.from != s.to && s.end_s > s.start_s)
+                .map(|s| s.length_m() / (s.end_s - s.start_s));
+            let (lo, hi) = speeds.fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+            if lo < PLAUSIBLE_SPEED_MIN_M_PER_S || hi > PLAUSIBLE_SPEED_MAX_M_PER_S {
+                let bad = if lo < PLAUSIBLE_SPEED_MIN_M_PER_S {
+                    lo
+                } else {
+                    hi
+                };
+                warn(
+                    format!("the imported path's laser-on speed of {} m/s is implausible for powder-bed fusion", fmt(bad)),
+                    format!("laser-on speeds {} m/s to {} m/s", fmt(lo), fmt(hi)),
+                    "powder-bed fusion scans at 10 mm/s to 10 m/s: check the file's speed unit (AdditiveFOAM's speeds are in the file's length unit per second, 3DThesis's in m/s)",
+                );
+            }
+            let on_time_s: f64 = on().map(|s| s.end_s - s.start_s).sum();
+            let mut min = [f64::INFINITY; 2];
+            let mut max = [f64::NEG_INFINITY; 2];
+            for s in on() {
+                for p in [s.from, s.to] {
+                    for k in 0..2 {
+                        min[k] = min[k].min(p[k]);
+                        max[k] = max[k].max(p[k]);
+                    }
+                }
+            }
+            if on_time_s > 0.0 {
+                let area_m2 = (max[0] - min[0] + 2.0 * PLAUSIBLE_BOX_MARGIN_M)
+                    * (max[1] - min[1] + 2.0 * PLAUSIBLE_BOX_MARGIN_M);
+                let longest_s = area_m2 / PLAUSIBLE_AREA_RATE_MIN_M2_PER_S;
+                if on_time_s > longest_s {
+                    warn(
+                        format!(
+                            "the imported path keeps the laser on for {} s over {} mm by {} mm, implausibly long",
+                            fmt(round3(on_time_s)),
+                            fmt(round3((max[0] - min[0]) * 1e3)),
+                            fmt(round3((max[1] - min[1]) * 1e3))
+                        ),
+                        format!("more than the {} s a 20 um hatch at 0.1 m/s takes", fmt(round3(longest_s))),
+                        "check the file's speed and time units: a path read 1000 times too slow takes seconds where powder-bed fusion takes milliseconds",
+                    );
+                }
+            }
+        }
+        _ => {}
+    }
+}
+
+/// `v` to 3 significant digits, for messages.
+fn round3(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let digits = 2 - v.abs().log10().floor() as i32;
+    let factor = 10f64.powi(digits);
+    (v * factor).round() / factor
 }

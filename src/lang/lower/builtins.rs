@@ -377,11 +377,13 @@ static BUILTINS: &[Builtin] = &[
         makes: Makes::Scan,
         params: &[
             Param::required("file", Expects::Text).called("the event file"),
-            Param::required("unit", Expects::Word(event_files::UNITS))
+            Param::optional("unit", Expects::Word(event_files::UNITS))
                 .called("unit of the event file"),
+            Param::optional("format", Expects::Word(event_files::FORMATS))
+                .called("scan file format"),
         ],
         positional: 1,
-        doc: "a scan path read from an ORNL event file (the AdditiveFOAM format)",
+        doc: "a scan path read from a scan file: AdditiveFOAM's event file (the default), 3DThesis's path file or adamantine's segment file",
         lowering: Lowering::Value(event_files::ornl),
     },
     Builtin {

@@ -1,5 +1,7 @@
-//! `ornl("FILE", unit = m | mm)`: a scan path read from an ORNL event file (the AdditiveFOAM
-//! format), the file found next to the recipe (or in the stdlib folder of a stdlib file).
+//! `ornl("FILE", unit = m | mm, format = additivefoam | thesis3d | adamantine)`: a scan path
+//! read from a scan file of one of the ORNL-family codes (AdditiveFOAM's event file by
+//! default, 3DThesis's path file, adamantine's segment file), the file found next to the recipe
+//! (or in the stdlib folder of a stdlib file).
 
 use super::calls::Call;
 use super::{FileDir, Lowerer};
@@ -8,34 +10,60 @@ use crate::diagnostic::{Code, Diagnostic};
 use crate::lang::recipe::ScanValue;
 use crate::lang::value::Value;
 use crate::lang::world::join_stdlib;
-use crate::scan::LengthUnit;
+use crate::scan::{LengthUnit, ScanFileFormat};
 
 /// The length units an event file may be written in.
 pub(super) const UNITS: &[&str] = &["m", "mm"];
 
-/// `ornl(file, unit)`.
+/// The scan file formats, by the code that writes them (`additivefoam` the default).
+pub(super) const FORMATS: &[&str] = &["additivefoam", "thesis3d", "adamantine"];
+
+/// `ornl(file, unit, format)`.
 pub(super) fn ornl(l: &mut Lowerer, call: &mut Call) -> Option<Value> {
-    let file = l.text_argument(call, "file").value()?;
-    let unit = l.word_argument(call, "unit").value()?;
-    let unit = if unit.value == "mm" {
-        LengthUnit::Millimetre
-    } else {
-        LengthUnit::Metre
+    let file = l.text_argument(call, "file").value();
+    let unit = l.word_argument(call, "unit").optional();
+    let format = l.word_argument(call, "format").optional();
+    let (file, unit, format) = (file?, unit?, format?);
+    let format = match format.as_ref().map(|f| f.value.as_str()) {
+        Some("thesis3d") => ScanFileFormat::Thesis3d,
+        Some("adamantine") => ScanFileFormat::AdamantineSegment,
+        _ => ScanFileFormat::AdditiveFoam,
     };
-    l.read_event_file(call.scope, &file.value, file.span, unit, call.span)
+    let unit = match (format, unit) {
+        (ScanFileFormat::AdditiveFoam, None) => {
+            l.report_if_missing(call, "unit");
+            return None;
+        }
+        (ScanFileFormat::Thesis3d, Some(u)) if u.value != "mm" => {
+            l.error(
+                Diagnostic::error(
+                    Code::ScanFile,
+                    format!("a 3DThesis path file is in mm, not `{}`", u.value),
+                    u.span,
+                    "3DThesis reads mm",
+                )
+                .with_help("3DThesis multiplies every coordinate by 1e-3: leave `unit` out (or write `unit = mm`)"),
+            );
+            return None;
+        }
+        (ScanFileFormat::Thesis3d, _) => LengthUnit::Millimetre,
+        (_, Some(u)) if u.value == "mm" => LengthUnit::Millimetre,
+        // adamantine's default units are SI.
+        (_, _) => LengthUnit::Metre,
+    };
+    l.read_event_file(call.scope, &file.value, file.span, format, unit, call.span)
 }
 
 impl<'w> Lowerer<'w> {
-    /// Read an ORNL event file (`mode x y z power parameter` per line, after a header) into a
-    /// path. Mode 0 moves the beam in a straight line to (x, y, z) at speed `parameter` (in
-    /// the file's length unit per second) with `power`; mode 1 places the beam at (x, y, z) at
-    /// once and holds it there for `parameter` seconds with `power` (0 W: a pause).
+    /// Read a scan file of `format` (`mode x y z power parameter` per line, after a header)
+    /// into a path; `crate::scan::read_scan_file` holds each format's rules.
     #[inline(never)]
     fn read_event_file(
         &mut self,
         scope: FileId,
         file: &str,
         file_span: Span,
+        format: ScanFileFormat,
         unit: LengthUnit,
         span: Span,
     ) -> Option<Value> {
@@ -61,10 +89,12 @@ impl<'w> Lowerer<'w> {
             );
             return None;
         };
-        match crate::scan::read_ornl(&text, unit) {
-            Ok(segments) if !segments.is_empty() => {
-                Some(Value::Scan(ScanValue::Segments(segments, span)))
-            }
+        match crate::scan::read_scan_file(&text, format, unit) {
+            Ok(segments) if !segments.is_empty() => Some(Value::Scan(ScanValue::Segments(
+                segments,
+                format.power(),
+                span,
+            ))),
             Ok(_) => {
                 self.error(Diagnostic::error(
                     Code::ScanFile,
@@ -82,9 +112,11 @@ impl<'w> Lowerer<'w> {
                         file_span,
                         "in this file",
                     )
-                    .with_help(
-                        "each event is `mode x y z power parameter` (mode 0: a line at a speed in the file's length unit per second, mode 1: a spot for a time in s)",
-                    ),
+                    .with_help(match format {
+                        ScanFileFormat::AdditiveFoam => "each event is `mode x y z power parameter` (mode 0: a line at a speed in the file's length unit per second, mode 1: a spot for a time in s)",
+                        ScanFileFormat::Thesis3d => "after a header line, each event is `mode x y z Pmod parameter` (x, y, z in mm; mode 0: a line at a speed in m/s, mode 1: a spot for a time in s; Pmod a fraction of the laser's power)",
+                        ScanFileFormat::AdamantineSegment => "a first line, the number of segments, a column header, then each segment `mode x y z power_modifier parameter` (mode 0: a line at a speed, mode 1: a point for a time in s; the modifier a fraction of the laser's power)",
+                    }),
                 );
                 None
             }
