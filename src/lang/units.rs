@@ -297,6 +297,10 @@ pub fn unit_hint(name: &str) -> Option<&'static str> {
         "kelvin" | "k" => Some("write `K` for kelvin"),
         "w" | "watt" | "watts" => Some("write `W` for watts"),
         "degree" | "degrees" => Some("write `deg` for degrees of angle"),
+        // `format = 3dthesis` reads as the number 3 in a unit `dthesis`.
+        "dthesis" | "DThesis" => {
+            Some("the 3DThesis scan file format is written `format = thesis3d` (a word cannot start with a digit)")
+        }
         _ => None,
     }
 }

@@ -27,6 +27,8 @@ const SNAPSHOTS: &[&str] = &[
     "warn_high_absorptivity",
     "set_unit_mismatch",
     "mechanics_off_with_mechanical_output",
+    "warn_implausible_scan_file",
+    "scan_file_format_3dthesis",
 ];
 
 fn root() -> PathBuf {
