@@ -1,0 +1,137 @@
+//! Scan files of other codes: 3DThesis's own example path imported with 3DThesis's rules, and
+//! the same file read by the AdditiveFOAM rules (what an import gave before the dialects) warned
+//! as implausible.
+
+use hotm::plan::Segment;
+use hotm::scan::{read_scan_file, LengthUnit, ScanFileFormat};
+use hotm::{Code, MemoryWorld};
+
+/// examples/snapshot/Path.txt of ORNL-MDF/3DThesis (commit 34a9a7d, BSD 3-Clause), copied
+/// unchanged.
+const THESIS_PATH: &str = include_str!("../../recipes/scans/3dthesis-snapshot-path.txt");
+const THESIS_RECIPE: &str = include_str!("../../recipes/examples/3dthesis-import.amr");
+
+/// What the file says under 3DThesis's rules (`Init::FileRead_Path`: the first line skipped,
+/// x y z times 1e-3 from mm, a line's time its length in m over `Vel` in m/s, a spot's `Time`
+/// in s; `Pmod` a fraction of Beam.txt's `Power`, 1200 W in that example):
+/// - 0.1 ms at the origin with Pmod 0 (laser off);
+/// - a line to (5, 0, 0) mm at 1 m/s, Pmod 1: 5 ms at 1200 W;
+/// - a line to (5, 1, 0) mm at 1 m/s, Pmod 1: 1 ms at 1200 W;
+/// - nine spots of 0.5 ms at x = 4.5, 4.0, ..., 0.5 mm, y = 1 mm, Pmod 1: 4.5 ms at 1200 W;
+/// - a spot at the origin with Pmod 0 for 0.1 ms (the laser-off return).
+///
+/// In all 10.7 ms, 10.5 ms laser on, 6 mm of laser-on line.
+fn laser_on_time_s(segments: &[Segment]) -> f64 {
+    segments
+        .iter()
+        .filter(|s| s.laser_on)
+        .map(|s| s.end_s - s.start_s)
+        .sum()
+}
+
+#[test]
+fn thesis3d_example_path_reads_with_its_conventions() {
+    let segments = read_scan_file(THESIS_PATH, ScanFileFormat::Thesis3d, LengthUnit::Metre)
+        .expect("3DThesis's example path reads");
+    let last = segments.last().unwrap();
+    assert!((last.end_s - 10.7e-3).abs() < 1e-12, "{}", last.end_s);
+    assert!((laser_on_time_s(&segments) - 10.5e-3).abs() < 1e-12);
+    let on: Vec<&Segment> = segments.iter().filter(|s| s.laser_on).collect();
+    // Two lines and nine spots, all at the full fraction.
+    assert_eq!(on.len(), 11);
+    assert!(on.iter().all(|s| s.power_w == 1.0));
+    assert_eq!(on[0].to, [5e-3, 0.0, 0.0]);
+    assert!((on[0].end_s - on[0].start_s - 5e-3).abs() < 1e-12);
+    assert_eq!(on[1].to, [5e-3, 1e-3, 0.0]);
+    assert!((on[1].end_s - on[1].start_s - 1e-3).abs() < 1e-12);
+    for (k, spot) in on[2..].iter().enumerate() {
+        assert_eq!(spot.from, spot.to);
+        assert!((spot.to[0] - (4.5e-3 - 0.5e-3 * k as f64)).abs() < 1e-15);
+        assert!((spot.end_s - spot.start_s - 0.5e-3).abs() < 1e-15);
+    }
+    assert_eq!(last.to, [0.0; 3]);
+    assert!(!last.laser_on);
+    for pair in segments.windows(2) {
+        assert_eq!(pair[1].start_s, pair[0].end_s);
+        assert_eq!(pair[1].from, pair[0].to);
+    }
+}
+
+fn world_with(recipe: &str) -> MemoryWorld {
+    MemoryWorld::new()
+        .with_embedded_stdlib()
+        .with_file("recipes/examples/3dthesis-import.amr", recipe.to_string())
+        .with_file(
+            "recipes/scans/3dthesis-snapshot-path.txt",
+            THESIS_PATH.to_string(),
+        )
+}
+
+#[test]
+fn thesis3d_example_recipe_compiles_to_1200_w_and_10_7_ms() {
+    let world = world_with(THESIS_RECIPE);
+    let compiled =
+        hotm::compile_file(&world, "recipes/examples/3dthesis-import.amr", &[], None).unwrap();
+    assert!(
+        compiled.diagnostics.is_empty(),
+        "{:?}",
+        compiled.diagnostics
+    );
+    let plan = compiled.plan.unwrap();
+    let segments = &plan.scan.segments;
+    assert!((segments.last().unwrap().end_s - 10.7e-3).abs() < 1e-12);
+    assert!((laser_on_time_s(segments) - 10.5e-3).abs() < 1e-12);
+    // Pmod 1 of the laser's 1200 W (3DThesis's Beam.txt `Power`).
+    let on: Vec<&Segment> = segments.iter().filter(|s| s.laser_on).collect();
+    assert_eq!(on.len(), 11);
+    assert!(on.iter().all(|s| s.power_w == 1200.0));
+    let length_m: f64 = on.iter().map(|s| s.length_m()).sum();
+    assert!((length_m - 6e-3).abs() < 1e-15);
+    // The Pmod fractions follow the laser's power.
+    let half = THESIS_RECIPE.replace("power = 1200 W", "power = 600 W");
+    let plan = hotm::compile_file(
+        &world_with(&half),
+        "recipes/examples/3dthesis-import.amr",
+        &[],
+        None,
+    )
+    .unwrap()
+    .plan
+    .unwrap();
+    assert!(plan
+        .scan
+        .segments
+        .iter()
+        .filter(|s| s.laser_on)
+        .all(|s| s.power_w == 600.0));
+}
+
+#[test]
+fn thesis3d_example_read_by_the_additivefoam_rules_is_warned() {
+    // Read as an AdditiveFOAM file in mm: Pmod 1 becomes 1 W and 1 m/s becomes 1 mm/s, so the
+    // 6 mm of line takes 6 s.
+    let segments = read_scan_file(
+        THESIS_PATH,
+        ScanFileFormat::AdditiveFoam,
+        LengthUnit::Millimetre,
+    )
+    .unwrap();
+    assert!((laser_on_time_s(&segments) - 6.0045).abs() < 1e-9);
+    let recipe = THESIS_RECIPE.replace("format = thesis3d", "unit = mm");
+    let checked = hotm::check(
+        &world_with(&recipe),
+        "recipes/examples/3dthesis-import.amr",
+        &[],
+    )
+    .unwrap();
+    let warned: Vec<&str> = checked
+        .diagnostics
+        .iter()
+        .filter(|d| d.code == Code::ImplausibleScanFile)
+        .map(|d| d.message.as_str())
+        .collect();
+    assert_eq!(warned.len(), 3, "{warned:?}");
+    assert!(warned[0].contains("1 W"));
+    assert!(warned[1].contains("0.001 m/s"));
+    assert!(warned[2].contains("6 s"));
+}
