@@ -135,3 +135,20 @@ fn thesis3d_example_read_by_the_additivefoam_rules_is_warned() {
     assert!(warned[1].contains("0.001 m/s"));
     assert!(warned[2].contains("6 s"));
 }
+
+#[test]
+fn thesis3d_rules_refuse_a_missing_header_and_fractions_above_one() {
+    // 3DThesis skips its first line unread: an event there would be lost, so it is refused.
+    let headless = "1 0 0 0 0 0.0001\n0 1 0 0 1 1\n";
+    let e = read_scan_file(headless, ScanFileFormat::Thesis3d, LengthUnit::Metre).unwrap_err();
+    assert_eq!(e.line, 1);
+    assert!(e.message.contains("header"), "{}", e.message);
+    let boosted = "Mode X Y Z Pmod Vel\n0 1 0 0 1.5 1\n";
+    let e = read_scan_file(boosted, ScanFileFormat::Thesis3d, LengthUnit::Metre).unwrap_err();
+    assert_eq!(e.line, 2);
+    assert!(e.message.contains("above 1"), "{}", e.message);
+    // A line's speed is m/s whatever the mm coordinates: 1 mm at 0.5 m/s is 2 ms.
+    let slow = "Mode X Y Z Pmod Vel\n0 1 0 0 0.5 0.5\n";
+    let s = read_scan_file(slow, ScanFileFormat::Thesis3d, LengthUnit::Metre).unwrap();
+    assert!((s[0].end_s - 2e-3).abs() < 1e-15 && s[0].power_w == 0.5);
+}
