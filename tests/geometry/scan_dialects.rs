@@ -117,7 +117,7 @@ fn thesis3d_example_read_by_the_additivefoam_rules_is_warned() {
     )
     .unwrap();
     assert!((laser_on_time_s(&segments) - 6.0045).abs() < 1e-9);
-    let recipe = THESIS_RECIPE.replace("format = thesis3d", "unit = mm");
+    let recipe = THESIS_RECIPE.replace(", format = thesis3d", "");
     let checked = hotm::check(
         &world_with(&recipe),
         "recipes/examples/3dthesis-import.amr",
@@ -151,4 +151,34 @@ fn thesis3d_rules_refuse_a_missing_header_and_fractions_above_one() {
     let slow = "Mode X Y Z Pmod Vel\n0 1 0 0 0.5 0.5\n";
     let s = read_scan_file(slow, ScanFileFormat::Thesis3d, LengthUnit::Metre).unwrap();
     assert!((s[0].end_s - 2e-3).abs() < 1e-15 && s[0].power_w == 0.5);
+}
+
+/// An adamantine `segment` file written by the rules of adamantine's
+/// `ScanPath::load_segment_scan_path` (first line skipped, the count, a header, then
+/// `mode x y z power_modifier parameter` in SI): a 0.1 ms point at (-0.5, 0, 0) mm laser off,
+/// a 1 mm line at 0.8 m/s with modifier 0.5, then a point held 0.2 ms at full power.
+const ADAMANTINE: &str = "Coord\n3\nMode X(m) Y(m) Z(m) Power_modifier Param\n1 -0.0005 0 0 0 0.0001\n0 0.0005 0 0 0.5 0.8\n1 0.0005 0 0 1 0.0002\n";
+
+#[test]
+fn adamantine_segment_file_compiles_with_the_laser_power() {
+    let recipe = "use materials/ss316l\nscene s {\n  domain { shape = box(3 mm, 3 mm, 1 mm)  material = ss316l  temperature = 293 K }\n  resolution { finest = 25 um  coarsest = 400 um  refine_within = 100 um }\n  laser { power = 300 W  radius = 50 um  absorptivity = 0.35 }\n  scan = ornl(\"path.txt\", unit = m, format = adamantine)\n  until = scan_end\n}\n";
+    let world = MemoryWorld::new()
+        .with_embedded_stdlib()
+        .with_file("a.amr", recipe.to_string())
+        .with_file("path.txt", ADAMANTINE.to_string());
+    let compiled = hotm::compile_file(&world, "a.amr", &[], None).unwrap();
+    assert!(
+        compiled.diagnostics.is_empty(),
+        "{:?}",
+        compiled.diagnostics
+    );
+    let segments = compiled.plan.unwrap().scan.segments;
+    assert_eq!(segments.len(), 3);
+    // Metres, adamantine's SI default.
+    assert_eq!(segments[1].to, [0.0005, 0.0, 0.0]);
+    // 1 mm at 0.8 m/s; 0.5 of the laser's 300 W.
+    assert!((segments[1].end_s - segments[1].start_s - 1.25e-3).abs() < 1e-12);
+    assert_eq!(segments[1].power_w, 150.0);
+    assert_eq!(segments[2].power_w, 300.0);
+    assert!((segments[2].end_s - 1.55e-3).abs() < 1e-12);
 }

@@ -377,7 +377,7 @@ static BUILTINS: &[Builtin] = &[
         makes: Makes::Scan,
         params: &[
             Param::required("file", Expects::Text).called("the event file"),
-            Param::optional("unit", Expects::Word(event_files::UNITS))
+            Param::required("unit", Expects::Word(event_files::UNITS))
                 .called("unit of the event file"),
             Param::optional("format", Expects::Word(event_files::FORMATS))
                 .called("scan file format"),

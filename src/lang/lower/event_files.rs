@@ -21,7 +21,7 @@ pub(super) const FORMATS: &[&str] = &["additivefoam", "thesis3d", "adamantine"];
 /// `ornl(file, unit, format)`.
 pub(super) fn ornl(l: &mut Lowerer, call: &mut Call) -> Option<Value> {
     let file = l.text_argument(call, "file").value();
-    let unit = l.word_argument(call, "unit").optional();
+    let unit = l.word_argument(call, "unit").value();
     let format = l.word_argument(call, "format").optional();
     let (file, unit, format) = (file?, unit?, format?);
     let format = match format.as_ref().map(|f| f.value.as_str()) {
@@ -29,27 +29,22 @@ pub(super) fn ornl(l: &mut Lowerer, call: &mut Call) -> Option<Value> {
         Some("adamantine") => ScanFileFormat::AdamantineSegment,
         _ => ScanFileFormat::AdditiveFoam,
     };
-    let unit = match (format, unit) {
-        (ScanFileFormat::AdditiveFoam, None) => {
-            l.report_if_missing(call, "unit");
-            return None;
-        }
-        (ScanFileFormat::Thesis3d, Some(u)) if u.value != "mm" => {
-            l.error(
-                Diagnostic::error(
-                    Code::ScanFile,
-                    format!("a 3DThesis path file is in mm, not `{}`", u.value),
-                    u.span,
-                    "3DThesis reads mm",
-                )
-                .with_help("3DThesis multiplies every coordinate by 1e-3: leave `unit` out (or write `unit = mm`)"),
-            );
-            return None;
-        }
-        (ScanFileFormat::Thesis3d, _) => LengthUnit::Millimetre,
-        (_, Some(u)) if u.value == "mm" => LengthUnit::Millimetre,
-        // adamantine's default units are SI.
-        (_, _) => LengthUnit::Metre,
+    if format == ScanFileFormat::Thesis3d && unit.value != "mm" {
+        l.error(
+            Diagnostic::error(
+                Code::ScanFile,
+                format!("a 3DThesis path file is in mm, not `{}`", unit.value),
+                unit.span,
+                "3DThesis reads mm",
+            )
+            .with_help("3DThesis multiplies every coordinate by 1e-3: write `unit = mm`"),
+        );
+        return None;
+    }
+    let unit = if unit.value == "mm" {
+        LengthUnit::Millimetre
+    } else {
+        LengthUnit::Metre
     };
     l.read_event_file(call.scope, &file.value, file.span, format, unit, call.span)
 }
