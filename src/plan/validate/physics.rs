@@ -53,35 +53,20 @@ pub(super) fn mechanics_has_its_properties(plan: &Plan, out: &mut Vec<Diagnostic
     let Some(m) = plan.materials.get(plan.domain.material) else {
         return; // refused by `domain_material_exists`
     };
-    let mut missing = Vec::new();
-    for (name, present) in [
-        ("solid.young_pa", m.solid.young_pa.is_some()),
-        ("solid.poisson", m.solid.poisson.is_some()),
-        ("solid.expansion_per_k", m.solid.expansion_per_k.is_some()),
-        ("liquid.tait", m.liquid.tait.is_some()),
-    ] {
-        if !present {
-            missing.push(name);
-        }
-    }
-    if !missing.is_empty() {
-        let index = plan.domain.material;
-        let fields: Vec<String> = missing
-            .iter()
-            .map(|name| format!("materials[{index}].{name}"))
-            .collect();
-        let fields: Vec<&str> = fields.iter().map(String::as_str).collect();
-        out.push(refusal(
-            Code::MissingProperty,
-            &fields,
-            format!(
-                "mechanics is on but material `{}` lacks {}",
-                m.id,
-                missing.join(", ")
-            ),
-            "add the mechanical properties, or leave mechanics out of `physics.on`",
-        ));
-    }
+    let absent = [
+        ("solid.young_pa", m.solid.young_pa.is_none()),
+        ("solid.poisson", m.solid.poisson.is_none()),
+        ("solid.expansion_per_k", m.solid.expansion_per_k.is_none()),
+        ("liquid.tait", m.liquid.tait.is_none()),
+    ];
+    refuse_missing(
+        plan,
+        &m.id,
+        "mechanics",
+        &absent,
+        "add the mechanical properties, or leave mechanics out of `physics.on`",
+        out,
+    );
 }
 
 pub(super) fn evaporation_has_its_data(plan: &Plan, out: &mut Vec<Diagnostic>) {
@@ -91,33 +76,54 @@ pub(super) fn evaporation_has_its_data(plan: &Plan, out: &mut Vec<Diagnostic>) {
     let Some(m) = plan.materials.get(plan.domain.material) else {
         return; // refused by `domain_material_exists`
     };
-    let missing: Vec<&str> = [
+    let absent = [
         ("boiling_k", m.boiling_k.is_none()),
         (
             "latent_heat_vaporization_j_per_kg",
             m.latent_heat_vaporization_j_per_kg.is_none(),
         ),
         ("molar_mass_kg_per_mol", m.molar_mass_kg_per_mol.is_none()),
-    ]
-    .into_iter()
-    .filter_map(|(name, absent)| absent.then_some(name))
-    .collect();
-    if !missing.is_empty() {
-        let index = plan.domain.material;
-        let fields: Vec<String> = missing
-            .iter()
-            .map(|name| format!("materials[{index}].{name}"))
-            .collect();
-        let fields: Vec<&str> = fields.iter().map(String::as_str).collect();
-        out.push(refusal(
-            Code::MissingProperty,
-            &fields,
-            format!(
-                "evaporation is on but material `{}` lacks {}",
-                m.id,
-                missing.join(", ")
-            ),
-            "give the material its boiling point, latent heat of vaporisation and molar mass, or leave evaporation out (`physics { evaporation = off }`)",
-        ));
+    ];
+    refuse_missing(
+        plan,
+        &m.id,
+        "evaporation",
+        &absent,
+        "give the material its boiling point, latent heat of vaporisation and molar mass, or leave evaporation out (`physics { evaporation = off }`)",
+        out,
+    );
+}
+
+/// Refuse an `operator` that is on while the domain material `id` lacks the fields of `absent`
+/// marked true (names relative to `materials[i]`), naming each missing plan field.
+fn refuse_missing(
+    plan: &Plan,
+    id: &str,
+    operator: &str,
+    absent: &[(&str, bool)],
+    help: &str,
+    out: &mut Vec<Diagnostic>,
+) {
+    let missing: Vec<&str> = absent
+        .iter()
+        .filter_map(|&(name, is_absent)| is_absent.then_some(name))
+        .collect();
+    if missing.is_empty() {
+        return;
     }
+    let index = plan.domain.material;
+    let fields: Vec<String> = missing
+        .iter()
+        .map(|name| format!("materials[{index}].{name}"))
+        .collect();
+    let fields: Vec<&str> = fields.iter().map(String::as_str).collect();
+    out.push(refusal(
+        Code::MissingProperty,
+        &fields,
+        format!(
+            "{operator} is on but material `{id}` lacks {}",
+            missing.join(", ")
+        ),
+        help,
+    ));
 }
