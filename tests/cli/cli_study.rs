@@ -7,6 +7,7 @@
 //! ladder runs the consecutive levels that can, and the exit code is the worst level's; the
 //! levels' plans scale what `--vary` and `--band` say.
 
+use crate::common::cli::csv_rows;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -307,27 +308,6 @@ fn bad_levels_and_memory_refusal_exit_1_before_running() {
         "{table}"
     );
     assert!(table.contains("no level ran"), "{table}");
-}
-
-/// The CSV rows of a study as maps from column to cell (only the last column is quoted).
-fn csv_rows(csv: &str) -> Vec<std::collections::HashMap<String, String>> {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    lines
-        .map(|line| {
-            let (cells, last) = match line.find(",\"") {
-                Some(k) => (&line[..k], line[k + 2..line.len() - 1].to_string()),
-                None => {
-                    let k = line.rfind(',').unwrap();
-                    (&line[..k], line[k + 1..].to_string())
-                }
-            };
-            let mut cells: Vec<String> = cells.split(',').map(String::from).collect();
-            cells.push(last);
-            assert_eq!(cells.len(), header.len(), "{line}");
-            header.iter().map(|h| h.to_string()).zip(cells).collect()
-        })
-        .collect()
 }
 
 fn study(args: &[&str]) -> std::process::Output {

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use crate::common;
-use common::cli::{assert_success, decode_png_file, hotm};
+use common::cli::{assert_success, csv_rows, decode_png_file, hotm};
 
 const RECIPE: &str = "recipes/verify/eagar-tsai.amr";
 
@@ -435,28 +435,6 @@ fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
     );
     assert!(results[1].depth_m.is_some_and(|d| d > 30e-6));
     assert_eq!(results[1].code, None);
-}
-
-/// The rows of `sweep.csv` as maps from column to cell (the CSV quotes only the last,
-/// free-text column).
-fn csv_rows(csv: &str) -> Vec<std::collections::HashMap<String, String>> {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    lines
-        .map(|line| {
-            let (cells, last) = match line.find(",\"") {
-                Some(k) => (&line[..k], line[k + 2..line.len() - 1].to_string()),
-                None => {
-                    let k = line.rfind(',').unwrap();
-                    (&line[..k], line[k + 1..].to_string())
-                }
-            };
-            let mut cells: Vec<String> = cells.split(',').map(String::from).collect();
-            cells.push(last);
-            assert_eq!(cells.len(), header.len(), "{line}");
-            header.iter().map(|h| h.to_string()).zip(cells).collect()
-        })
-        .collect()
 }
 
 #[test]

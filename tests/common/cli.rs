@@ -35,3 +35,25 @@ pub fn decode_png_file(path: &Path) -> (u32, u32, Vec<u8>) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     decode_png(&bytes)
 }
+
+/// The rows of a study's or a sweep's CSV as maps from column to cell (those CSVs quote only
+/// the last, free-text column).
+pub fn csv_rows(csv: &str) -> Vec<std::collections::HashMap<String, String>> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|line| {
+            let (cells, last) = match line.find(",\"") {
+                Some(k) => (&line[..k], line[k + 2..line.len() - 1].to_string()),
+                None => {
+                    let k = line.rfind(',').unwrap();
+                    (&line[..k], line[k + 1..].to_string())
+                }
+            };
+            let mut cells: Vec<String> = cells.split(',').map(String::from).collect();
+            cells.push(last);
+            assert_eq!(cells.len(), header.len(), "{line}");
+            header.iter().map(|h| h.to_string()).zip(cells).collect()
+        })
+        .collect()
+}
